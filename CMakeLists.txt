@@ -1,0 +1,35 @@
+cmake_minimum_required(VERSION 3.16)
+project(ptz VERSION 1.0.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "" FORCE)
+endif()
+
+option(PTZ_BUILD_TESTS "Build the Catch2 tests" ON)
+option(PTZ_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+# Encoder and decoder must compute bit-identical predictions on every platform:
+# no fused multiply-add contraction and no fast-math, natively and in WebAssembly.
+set(PTZ_DETERMINISTIC_FLAGS -ffp-contract=off -fno-fast-math)
+
+if(PTZ_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+add_subdirectory(codec)
+
+if(EMSCRIPTEN)
+  # Under Emscripten only the decoder and its JS bindings are built.
+  add_subdirectory(wasm)
+  return()
+endif()
+
+add_subdirectory(native)
+if(PTZ_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

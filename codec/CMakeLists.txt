@@ -1,0 +1,31 @@
+# Two libraries keep the WebAssembly decoder lean: ptz_decode holds only what a
+# decoder needs; ptz_encode adds the graph, the tree construction and nanoflann.
+set(PTZ_DECODE_SOURCES
+  src/byte_io.cpp
+  src/checksum.cpp
+  src/container.cpp
+  src/corrections.cpp
+  src/decoder.cpp
+  src/normals.cpp
+  src/predictors.cpp
+  src/quantize.cpp
+  src/range_coder.cpp
+  src/symbol_stream.cpp
+)
+set(PTZ_ENCODE_SOURCES
+  src/edge_graph.cpp
+  src/spanning_tree.cpp
+  src/encoder.cpp
+)
+
+add_library(ptz_decode STATIC ${PTZ_DECODE_SOURCES})
+target_include_directories(ptz_decode PUBLIC include PRIVATE src)
+target_compile_options(ptz_decode PRIVATE ${PTZ_DETERMINISTIC_FLAGS} -Wall -Wextra)
+
+if(NOT EMSCRIPTEN)
+  find_path(NANOFLANN_INCLUDE_DIR nanoflann.hpp REQUIRED)
+  add_library(ptz_encode STATIC ${PTZ_ENCODE_SOURCES})
+  target_include_directories(ptz_encode PUBLIC include PRIVATE src ${NANOFLANN_INCLUDE_DIR})
+  target_compile_options(ptz_encode PRIVATE ${PTZ_DETERMINISTIC_FLAGS} -Wall -Wextra)
+  target_link_libraries(ptz_encode PUBLIC ptz_decode)
+endif()

@@ -1,0 +1,101 @@
+// ptz — spanning-tree point-cloud codec (Merry, Marais & Gain 2006).
+//
+// This is the one public header of the codec library.  The library does no file
+// I/O, starts no threads and throws no exceptions across this API: every call
+// returns a Status, and a failed call leaves its output empty.  The same sources
+// build natively and with Emscripten.
+//
+// Contract on untrusted input: decode() and read_header() accept any bytes.  They
+// never read outside [data, data + size), never allocate more than the limits
+// allow, and stop with an error on a wrong checksum, a truncated stream or a
+// stream that describes impossible points.
+//
+// Point order is not preserved: decoded points come out in spanning-tree order.
+// The multiset of quantised points is preserved exactly, duplicates included.
+#pragma once
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace ptz {
+
+// Result of every call.  `ok()` or a one-line human-readable message.
+struct Status {
+  std::string message;  // empty when the call succeeded
+  bool ok() const { return message.empty(); }
+  static Status success() { return {}; }
+  static Status error(std::string m) { return Status{m.empty() ? std::string("error") : std::move(m)}; }
+};
+
+// Which correction coder a stream uses (section 3.1 of the paper).
+enum class Coder : uint8_t { axial = 0, radial = 1, automatic = 255 };
+const char* coder_name(Coder c);
+
+constexpr int kMinBits = 4;
+constexpr int kMaxBits = 21;
+
+struct EncodeOptions {
+  int bits = 12;                      // bits per coordinate, kMinBits..kMaxBits
+  Coder coder = Coder::automatic;     // automatic: encode both, keep the smaller
+};
+
+// What the encoder measured; all sizes in bytes of the final file.
+struct EncodeStats {
+  uint64_t points = 0;          // input points
+  uint64_t unique_points = 0;   // after quantisation and merging duplicates
+  uint64_t parts = 0;           // trees in the spanning forest
+  double max_L = 0;             // largest per-part MST bound L, in grid steps
+  double mean_correction = 0;   // L2 mean length of the corrections, grid steps
+  std::array<uint64_t, 4> predictors{};  // B, L, R, F counts
+  Coder coder = Coder::axial;   // the coder that was kept
+  size_t tree_bytes = 0, geometry_bytes = 0, duplicate_bytes = 0, total_bytes = 0;
+  size_t axial_bytes = 0, radial_bytes = 0;  // file size with each coder (0 = not tried)
+};
+
+// Encodes `count` points given as interleaved x,y,z doubles.  All coordinates must
+// be finite.  `out` receives the complete .ptz file.
+Status encode(const double* xyz, size_t count, const EncodeOptions& options,
+              std::vector<uint8_t>& out, EncodeStats* stats = nullptr);
+
+// The fixed part of a .ptz file (see FORMAT.md).
+struct Header {
+  int version = 0;
+  uint64_t points = 0;          // decoded point count, duplicates included
+  uint64_t unique_points = 0;
+  uint64_t parts = 0;
+  int bits = 0;
+  Coder coder = Coder::axial;
+  std::array<double, 3> origin{};  // world position of grid cell (0,0,0)
+  double step = 0;                 // world size of one grid step
+  float max_L = 0;                 // informational: largest per-part bound L
+  size_t tree_bytes = 0, geometry_bytes = 0, duplicate_bytes = 0, file_bytes = 0;
+};
+
+struct DecodeLimits {
+  uint64_t max_points = uint64_t(1) << 28;   // 268M points
+  uint64_t max_memory = uint64_t(4) << 30;   // bytes the decoder may allocate
+};
+
+// Quantised grid coordinates, interleaved x,y,z; world = origin + q * step.
+struct Cloud {
+  Header header;
+  std::vector<uint32_t> q;
+  size_t size() const { return q.size() / 3; }
+};
+
+struct DecodeStats {
+  std::array<uint64_t, 4> predictors{};  // B, L, R, F counts
+};
+
+Status read_header(const uint8_t* data, size_t size, Header& out);
+Status decode(const uint8_t* data, size_t size, Cloud& out,
+              const DecodeLimits& limits = {}, DecodeStats* stats = nullptr);
+
+// World coordinates.  `relative` gives positions relative to header.origin, which
+// keeps float32 precise for georeferenced scans; otherwise absolute.
+void dequantize(const Cloud& cloud, float* xyz_out, bool relative);
+void dequantize(const Cloud& cloud, double* xyz_out);
+
+}  // namespace ptz

@@ -1,0 +1,206 @@
+// The decoder: the inverse of encoder.cpp, one depth-first walk per tree.
+//
+// For each vertex, in depth-first order: its position (a root: coded directly or
+// from the previous root; any other vertex: parent + predicted edge + correction),
+// its extra copies, then the predictor symbols of its children up to T.
+#include <cmath>
+
+#include "chunk_models.h"
+#include "container.h"
+#include "normals.h"
+#include "predictors.h"
+#include "ptz/ptz.h"
+
+namespace ptz {
+namespace {
+
+struct Frame {
+  Vec3i pos, edge;
+  Vec3d normal;
+  uint32_t begin, next, end;  // its child symbols are symbols[begin .. end); next is the next to visit
+};
+
+class ChunkDecoder {
+ public:
+  ChunkDecoder(const ChunkEntry& c, const uint8_t* payload, Coder coder, int bits, std::vector<uint32_t>& out,
+               DecodeStats* stats)
+      : chunk_(c), coder_(coder), maxq_((int64_t(1) << bits) - 1), bits_(bits), out_(out), stats_(stats),
+        tree_(payload, c.tree_bytes),
+        geom_(payload + c.tree_bytes, c.geometry_bytes),
+        dup_(payload + c.tree_bytes + c.geometry_bytes, c.duplicate_bytes) {}
+
+  Status run() {
+    Vec3i root{};
+    for (uint32_t part = 0; part < chunk_.parts; ++part) {
+      if (unique_ == chunk_.unique_points) return Status::error("corrupt stream: more trees than points");
+      root = part == 0 ? absolute_root() : relative_root(root);
+      if (Status s = walk(root); !s.ok()) return s;
+    }
+    if (unique_ != chunk_.unique_points || emitted_ != chunk_.points)
+      return Status::error("corrupt stream: point count does not match the header");
+    if (tree_.failed() || geom_.failed() || dup_.failed()) return Status::error("corrupt or truncated stream");
+    return Status::success();
+  }
+
+ private:
+  Vec3i absolute_root() {
+    Vec3i p;
+    p.x = int32_t(geom_.decode_direct(bits_ > 16 ? bits_ - 16 : bits_));
+    if (bits_ > 16) p.x = (p.x << 16) | int32_t(geom_.decode_direct(16));
+    p.y = int32_t(geom_.decode_direct(bits_ > 16 ? bits_ - 16 : bits_));
+    if (bits_ > 16) p.y = (p.y << 16) | int32_t(geom_.decode_direct(16));
+    p.z = int32_t(geom_.decode_direct(bits_ > 16 ? bits_ - 16 : bits_));
+    if (bits_ > 16) p.z = (p.z << 16) | int32_t(geom_.decode_direct(16));
+    return p;
+  }
+  Vec3i relative_root(Vec3i prev) {
+    Vec3i d{m_.root_delta[0].decode(geom_), m_.root_delta[1].decode(geom_), m_.root_delta[2].decode(geom_)};
+    return Vec3i{int32_t(int64_t(prev.x) + d.x), int32_t(int64_t(prev.y) + d.y), int32_t(int64_t(prev.z) + d.z)};
+  }
+
+  bool inside(int64_t x, int64_t y, int64_t z) const {
+    return x >= 0 && y >= 0 && z >= 0 && x <= maxq_ && y <= maxq_ && z <= maxq_;
+  }
+
+  // Writes the vertex and its copies; false when the stream claims too many points.
+  bool emit(Vec3i p) {
+    uint32_t extra = 0;
+    if (chunk_.points != chunk_.unique_points) {
+      extra = m_.duplicates[ChunkModels::duplicate_context(prev_extra_)].decode(dup_);
+      prev_extra_ = extra;
+    }
+    ++unique_;
+    if (uint64_t(extra) + 1 > chunk_.points - emitted_) return false;
+    emitted_ += uint64_t(extra) + 1;
+    for (uint32_t i = 0; i <= extra; ++i) {
+      out_.push_back(uint32_t(p.x)); out_.push_back(uint32_t(p.y)); out_.push_back(uint32_t(p.z));
+    }
+    return true;
+  }
+
+  // Reads one child list; every symbol promises a vertex, so the list is bounded
+  // by the vertices still to come.
+  bool read_children(uint8_t own) {
+    uint8_t prev = kListStart;
+    for (;;) {
+      uint8_t s = m_.symbols.decode(tree_, own, prev);
+      if (s == kTerminator) return true;
+      if (pending_ + unique_ >= chunk_.unique_points) return false;
+      symbols_.push_back(s);
+      ++pending_;
+      if (stats_) ++stats_->predictors[s];
+      prev = s;
+    }
+  }
+
+  Vec3i correction(Predictor p) {
+    return coder_ == Coder::radial ? m_.radial.decode(geom_, p) : m_.axial.decode(geom_, p);
+  }
+
+  Status walk(Vec3i root) {
+    if (!inside(root.x, root.y, root.z)) return Status::error("corrupt stream: root outside the grid");
+    if (!emit(root)) return Status::error("corrupt stream: too many duplicate points");
+    stack_.clear();
+    symbols_.clear();
+    if (!read_children(kRootContext)) return Status::error("corrupt stream: more children than points");
+    stack_.push_back({root, Vec3i{}, kRootNormal, 0, 0, uint32_t(symbols_.size())});
+    while (!stack_.empty()) {
+      Frame& f = stack_.back();
+      if (f.next == f.end) {
+        symbols_.resize(f.begin);
+        stack_.pop_back();
+        continue;
+      }
+      const Predictor p = Predictor(symbols_[f.next++]);
+      --pending_;
+      const Frame parent = f;  // copied: push_back below may move the stack
+      const Vec3i pred = predict_one(p, parent.edge, parent.normal);
+      Vec3i c = correction(p);
+      int64_t ex = int64_t(pred.x) + c.x, ey = int64_t(pred.y) + c.y, ez = int64_t(pred.z) + c.z;
+      int64_t x = parent.pos.x + ex, y = parent.pos.y + ey, z = parent.pos.z + ez;
+      if (!inside(x, y, z)) return Status::error("corrupt stream: point outside the grid");
+      Vec3i pos{int32_t(x), int32_t(y), int32_t(z)};
+      Vec3i edge{int32_t(ex), int32_t(ey), int32_t(ez)};
+      if (!emit(pos)) return Status::error("corrupt stream: too many duplicate points");
+      uint32_t b = uint32_t(symbols_.size());
+      if (!read_children(p)) return Status::error("corrupt stream: more children than points");
+      stack_.push_back({pos, edge, propagate_normal(parent.normal, parent.edge, edge), b, b, uint32_t(symbols_.size())});
+      if (tree_.overrun || geom_.overrun || dup_.overrun) return Status::error("truncated stream");
+    }
+    return Status::success();
+  }
+
+  const ChunkEntry& chunk_;
+  Coder coder_;
+  int64_t maxq_;
+  int bits_;
+  std::vector<uint32_t>& out_;
+  DecodeStats* stats_;
+  RangeDecoder tree_, geom_, dup_;
+  ChunkModels m_;
+  std::vector<Frame> stack_;
+  std::vector<uint8_t> symbols_;
+  uint64_t unique_ = 0, emitted_ = 0, pending_ = 0;
+  uint32_t prev_extra_ = 0;
+};
+
+}  // namespace
+
+Status read_header(const uint8_t* data, size_t size, Header& out) {
+  FileLayout layout;
+  Status s = read_container(data, size, layout);
+  if (s.ok()) out = layout.header;
+  return s;
+}
+
+Status decode(const uint8_t* data, size_t size, Cloud& out, const DecodeLimits& limits, DecodeStats* stats) {
+  out = Cloud{};
+  FileLayout layout;
+  if (Status s = read_container(data, size, layout); !s.ok()) return s;
+  const Header& h = layout.header;
+  if (h.points > limits.max_points)
+    return Status::error("file holds " + std::to_string(h.points) + " points, more than the limit of " +
+                         std::to_string(limits.max_points));
+  // Output plus, at worst, one stack frame per vertex (a tree that is a single path).
+  if (h.points * 12 + h.unique_points * (sizeof(Frame) + 1) > limits.max_memory)
+    return Status::error("decoding would need more memory than the limit");
+  std::vector<uint32_t> q;
+  q.reserve(size_t(h.points) * 3);
+  if (stats) *stats = DecodeStats{};
+  const uint8_t* payload = data + layout.payload_offset;
+  for (const ChunkEntry& c : layout.chunks) {
+    ChunkDecoder dec(c, payload, h.coder, h.bits, q, stats);
+    if (Status s = dec.run(); !s.ok()) return s;
+    payload += size_t(c.tree_bytes) + c.geometry_bytes + c.duplicate_bytes;
+  }
+  out.header = h;
+  out.q = std::move(q);
+  return Status::success();
+}
+
+void dequantize(const Cloud& cloud, float* xyz, bool relative) {
+  const Header& h = cloud.header;
+  const size_t n = cloud.q.size();
+  if (relative) {
+    for (size_t i = 0; i < n; ++i) xyz[i] = float(double(cloud.q[i]) * h.step);
+  } else {
+    for (size_t i = 0; i < n; i += 3)
+      for (int a = 0; a < 3; ++a) xyz[i + a] = float(h.origin[a] + double(cloud.q[i + a]) * h.step);
+  }
+}
+
+void dequantize(const Cloud& cloud, double* xyz) {
+  const Header& h = cloud.header;
+  for (size_t i = 0; i < cloud.q.size(); i += 3)
+    for (int a = 0; a < 3; ++a) xyz[i + a] = h.origin[a] + double(cloud.q[i + a]) * h.step;
+}
+
+const char* coder_name(Coder c) {
+  switch (c) {
+    case Coder::axial: return "axial";
+    case Coder::radial: return "radial";
+    default: return "auto";
+  }
+}
+
+}  // namespace ptz

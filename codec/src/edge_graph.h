@@ -1,0 +1,34 @@
+// Steps 1 and 2 of the paper: the minimum spanning tree bound L and the graph of
+// edges no longer than L, over the unique quantised points.
+//
+// Neighbours come from a k-d tree (nanoflann): each point keeps at most
+// kNeighbours nearest others.  This bounds the graph at kNeighbours * N edges, so
+// dense patches of a sparse scan cannot blow it up, and it defines the parts of the
+// spanning forest: the connected components of this k-nearest-neighbour graph.
+// Points whose nearest kNeighbours all lie in their own cluster are a part far from
+// the rest and get a tree of their own instead of one long edge.  Within a part, L
+// is the longest edge of the part's minimum spanning tree (Kruskal over the kNN
+// edges), and the part's graph keeps its kNN edges no longer than L.
+#pragma once
+#include <cstdint>
+#include <vector>
+
+#include "geometry.h"
+
+namespace ptz {
+
+constexpr int kNeighbours = 16;
+
+struct EdgeGraph {
+  // Symmetric adjacency in compressed rows: neighbours of v are
+  // adjacency[offsets[v] .. offsets[v + 1]).
+  std::vector<uint32_t> offsets, adjacency;
+  std::vector<uint32_t> part;       // part index of each point
+  std::vector<double> part_L;       // bound L of each part, grid steps
+  std::vector<uint32_t> part_root;  // smallest point index of each part
+};
+
+// `points` must be distinct.  Parts are numbered by their smallest point index.
+EdgeGraph build_edge_graph(const std::vector<Vec3i>& points, int neighbours = kNeighbours);
+
+}  // namespace ptz

@@ -1,0 +1,19 @@
+// Small integer and double vector helpers shared by the stages.
+#pragma once
+#include <cmath>
+#include <cstdint>
+
+namespace ptz {
+
+struct Vec3i { int32_t x = 0, y = 0, z = 0; };
+struct Vec3d { double x = 0, y = 0, z = 0; };
+
+inline Vec3i operator+(Vec3i a, Vec3i b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
+inline Vec3i operator-(Vec3i a, Vec3i b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
+inline Vec3i operator-(Vec3i a) { return {-a.x, -a.y, -a.z}; }
+inline bool operator==(Vec3i a, Vec3i b) { return a.x == b.x && a.y == b.y && a.z == b.z; }
+inline bool is_zero(Vec3i a) { return a.x == 0 && a.y == 0 && a.z == 0; }
+inline int64_t dot(Vec3i a, Vec3i b) { return int64_t(a.x) * b.x + int64_t(a.y) * b.y + int64_t(a.z) * b.z; }
+inline int64_t norm2(Vec3i a) { return dot(a, a); }
+
+}  // namespace ptz

@@ -1,0 +1,95 @@
+#include "spanning_tree.h"
+
+#include <cmath>
+#include <queue>
+
+namespace ptz {
+namespace {
+
+struct Candidate {
+  double cost;
+  uint32_t vertex, parent;
+  bool operator>(const Candidate& o) const {
+    if (cost != o.cost) return cost > o.cost;
+    return vertex > o.vertex;  // deterministic ties
+  }
+};
+
+double edge_cost(Vec3i d, Vec3i parent_edge) {
+  Vec3i diff = d - parent_edge;
+  return std::log(std::sqrt(double(norm2(diff))) + 1.0) * std::sqrt(double(norm2(d)));
+}
+
+class TreeBuilder {
+ public:
+  TreeBuilder(const std::vector<Vec3i>& pts, const EdgeGraph& g, SpanningForest& f)
+      : pts_(pts), g_(g), f_(f), edge_(pts.size()), in_tree_(pts.size(), 0),
+        best_(pts.size(), INFINITY) {}
+
+  void grow(uint32_t root) {
+    add(root, kNoParent);
+    uint32_t last = root;
+    for (;;) {
+      uint32_t next = best_unvisited_neighbour(last);
+      if (next != kNoParent) { add(next, last); last = next; continue; }  // the run goes on
+      Candidate c;
+      if (!pop(c)) return;  // the part is spanned
+      add(c.vertex, c.parent);
+      last = c.vertex;
+    }
+  }
+
+ private:
+  void add(uint32_t v, uint32_t parent) {
+    in_tree_[v] = 1;
+    f_.parent[v] = parent;
+    f_.order.push_back(v);
+    edge_[v] = parent == kNoParent ? Vec3i{} : pts_[v] - pts_[parent];
+    for (uint32_t i = g_.offsets[v]; i < g_.offsets[v + 1]; ++i) {
+      uint32_t w = g_.adjacency[i];
+      if (in_tree_[w]) continue;
+      double c = edge_cost(pts_[w] - pts_[v], edge_[v]);
+      if (c < best_[w]) { best_[w] = c; heap_.push({c, w, v}); }
+    }
+  }
+  uint32_t best_unvisited_neighbour(uint32_t u) {
+    uint32_t best = kNoParent;
+    double best_cost = INFINITY;
+    for (uint32_t i = g_.offsets[u]; i < g_.offsets[u + 1]; ++i) {
+      uint32_t w = g_.adjacency[i];
+      if (in_tree_[w]) continue;
+      double c = edge_cost(pts_[w] - pts_[u], edge_[u]);
+      if (c < best_cost || (c == best_cost && w < best)) { best_cost = c; best = w; }
+    }
+    return best;
+  }
+  bool pop(Candidate& out) {
+    while (!heap_.empty()) {
+      Candidate c = heap_.top();
+      heap_.pop();
+      if (!in_tree_[c.vertex] && c.cost == best_[c.vertex]) { out = c; return true; }
+    }
+    return false;
+  }
+
+  const std::vector<Vec3i>& pts_;
+  const EdgeGraph& g_;
+  SpanningForest& f_;
+  std::vector<Vec3i> edge_;
+  std::vector<uint8_t> in_tree_;
+  std::vector<double> best_;
+  std::priority_queue<Candidate, std::vector<Candidate>, std::greater<Candidate>> heap_;
+};
+
+}  // namespace
+
+SpanningForest build_spanning_forest(const std::vector<Vec3i>& pts, const EdgeGraph& g) {
+  SpanningForest f;
+  f.parent.assign(pts.size(), kNoParent);
+  f.order.reserve(pts.size());
+  TreeBuilder builder(pts, g, f);
+  for (uint32_t root : g.part_root) builder.grow(root);
+  return f;
+}
+
+}  // namespace ptz

@@ -1,0 +1,27 @@
+// Step 3 of the paper (section 3.2): a priority-first spanning tree over the graph
+// of short edges, one tree per part (a spanning forest).
+//
+// Prim-like, but the cost of attaching v to u is
+//     E_v = log(|d_v - d_u| + 1) * |d_v|       (equation 3; d_v = v - u, d_u = u - parent(u))
+// which favours edges that repeat their parent edge, and with the run rule: the
+// edges of the most recently added vertex come before any other, so a walk goes on
+// along its best edge until it reaches a vertex with no unvisited neighbour.
+#pragma once
+#include <cstdint>
+#include <vector>
+
+#include "edge_graph.h"
+#include "geometry.h"
+
+namespace ptz {
+
+constexpr uint32_t kNoParent = UINT32_MAX;
+
+struct SpanningForest {
+  std::vector<uint32_t> parent;  // kNoParent for roots
+  std::vector<uint32_t> order;   // vertices in the order they joined, part by part
+};
+
+SpanningForest build_spanning_forest(const std::vector<Vec3i>& points, const EdgeGraph& graph);
+
+}  // namespace ptz

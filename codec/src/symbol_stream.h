@@ -1,0 +1,39 @@
+// The B/L/R/F/T stream of section 3.3.  Each vertex lists the predictors of its
+// children in canonical order B, L, R, F and ends the list with T.  A symbol is
+// coded as "T or not" and then which predictor, each binary decision with an
+// adaptive model chosen by the context
+//     (how this vertex was itself predicted, the previous symbol of its list),
+// which is what makes a run of "FT FT FT" nearly free.
+#pragma once
+#include "predictors.h"
+#include "range_coder.h"
+
+namespace ptz {
+
+constexpr uint8_t kTerminator = 4;   // T
+constexpr uint8_t kRootContext = 4;  // "this vertex is a root" in place of a predictor
+constexpr uint8_t kListStart = 4;    // "no symbol yet in this list"
+
+class SymbolCoder {
+ public:
+  void encode(RangeEncoder& rc, uint8_t own, uint8_t prev, uint8_t sym) {
+    Ctx& c = ctx_[own][prev];
+    rc.encode_bit(c.terminal, sym == kTerminator);
+    if (sym == kTerminator) return;
+    int hi = sym >> 1;
+    rc.encode_bit(c.high, hi);
+    rc.encode_bit(c.low[hi], sym & 1);
+  }
+  uint8_t decode(RangeDecoder& rc, uint8_t own, uint8_t prev) {
+    Ctx& c = ctx_[own][prev];
+    if (rc.decode_bit(c.terminal)) return kTerminator;
+    int hi = rc.decode_bit(c.high);
+    return uint8_t(hi << 1 | rc.decode_bit(c.low[hi]));
+  }
+
+ private:
+  struct Ctx { BitModel terminal, high, low[2]; };
+  Ctx ctx_[5][5];
+};
+
+}  // namespace ptz
