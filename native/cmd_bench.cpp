@@ -1,0 +1,175 @@
+// ptz bench: bits per point and speed per model, with the paper's Table 1/2
+// figures beside ours where the paper has the model.  Prints a markdown table and
+// optionally writes the same results as JSON.
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "commands.h"
+#include "files.h"
+#include "io/io.h"
+#include "json.h"
+
+namespace ptz::cli {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0 : v[v.size() / 2];
+}
+
+// model name -> column -> value, from ../shared/paper-table.tsv
+using PaperTable = std::map<std::string, std::map<std::string, std::string>>;
+
+PaperTable read_paper(const std::string& path) {
+  PaperTable t;
+  std::ifstream f(path);
+  std::string line;
+  std::vector<std::string> cols;
+  while (std::getline(f, line)) {
+    std::vector<std::string> cells;
+    std::stringstream ss(line);
+    for (std::string c; std::getline(ss, c, '\t');) cells.push_back(c);
+    if (cols.empty()) { cols = cells; continue; }
+    if (cells.empty()) continue;
+    for (size_t i = 1; i < cells.size() && i < cols.size(); ++i) t[cells[0]][cols[i]] = cells[i];
+  }
+  return t;
+}
+
+struct CoderResult { double tree = 0, geometry = 0, duplicates = 0, total = 0, encode_s = 0; };
+
+struct Row {
+  std::string name;
+  uint64_t points = 0, unique = 0, parts = 0;
+  double L = 0, correction = 0, predictors[4] = {0, 0, 0, 0};
+  CoderResult axial, radial;
+  double decode_mpps = 0, encode_mpps = 0;
+};
+
+bool measure(const std::string& path, const BenchArgs& a, Row& row, std::string& err) {
+  io::PointSet pts;
+  if (!io::read_points(path, pts, err)) return false;
+  if (pts.size() == 0) { err = path + ": no points"; return false; }
+  row.name = stem(path);
+  std::vector<uint8_t> best;
+  for (Coder c : {Coder::axial, Coder::radial}) {
+    EncodeOptions opt;
+    opt.bits = a.bits;
+    opt.coder = c;
+    std::vector<uint8_t> out;
+    EncodeStats st;
+    std::vector<double> times;
+    for (int r = 0; r < std::min(a.runs, 3); ++r) {
+      auto t0 = Clock::now();
+      Status s = encode(pts.xyz.data(), pts.size(), opt, out, &st);
+      times.push_back(seconds_since(t0));
+      if (!s.ok()) { err = path + ": " + s.message; return false; }
+    }
+    const double n = double(st.points);
+    CoderResult& cr = c == Coder::axial ? row.axial : row.radial;
+    cr.tree = 8.0 * st.tree_bytes / n;
+    cr.geometry = 8.0 * st.geometry_bytes / n;
+    cr.duplicates = 8.0 * st.duplicate_bytes / n;
+    cr.total = 8.0 * st.total_bytes / n;
+    cr.encode_s = median(times);
+    row.points = st.points;
+    row.unique = st.unique_points;
+    row.parts = st.parts;
+    row.L = st.max_L;
+    row.correction = st.mean_correction;
+    for (int p = 0; p < 4; ++p) row.predictors[p] = 100.0 * st.predictors[p] / double(st.unique_points);
+    if (best.empty() || out.size() < best.size()) best = out;
+  }
+  std::vector<double> times;
+  for (int r = 0; r < a.runs + 1; ++r) {
+    Cloud cloud;
+    auto t0 = Clock::now();
+    Status s = decode(best.data(), best.size(), cloud);
+    double t = seconds_since(t0);
+    if (!s.ok()) { err = path + ": decode failed: " + s.message; return false; }
+    if (r > 0) times.push_back(t);  // the first run warms the caches
+  }
+  row.decode_mpps = row.points / median(times) / 1e6;
+  row.encode_mpps = row.points / (row.axial.encode_s + row.radial.encode_s) * 2 / 1e6;
+  return true;
+}
+
+std::string cell(const PaperTable& paper, const std::string& model, const std::string& col) {
+  auto m = paper.find(model);
+  if (m == paper.end()) return "";
+  auto c = m->second.find(col);
+  return c == m->second.end() ? "" : c->second;
+}
+
+}  // namespace
+
+int run_bench(const BenchArgs& a) {
+  PaperTable paper;
+  if (!a.paper_table.empty()) paper = read_paper(a.paper_table);
+  std::vector<Row> rows;
+  int exit = kOk;
+  for (const std::string& path : a.inputs) {
+    Row row;
+    std::string err;
+    if (!measure(path, a, row, err)) { std::fprintf(stderr, "ptz: %s\n", err.c_str()); exit = kBadInput; continue; }
+    rows.push_back(row);
+    if (a.say.verbose) std::fprintf(stderr, "measured %s\n", path.c_str());
+  }
+  std::printf("Bits per point at %d bits per coordinate (file size x 8 / points); paper = Merry et al. Tables 1-2.\n\n", a.bits);
+  std::printf("| model | points | L | B/L/R/F %% | corr | axial tree+geom=total | radial tree+geom=total | ptz best | paper axial | paper radial | paper L | paper tree/geom | encode Mpt/s | decode Mpt/s |\n");
+  std::printf("|---|---:|---:|---|---:|---|---|---:|---:|---:|---:|---|---:|---:|\n");
+  for (const Row& r : rows) {
+    std::string pt = cell(paper, r.name, "tree_bpp"), pg = cell(paper, r.name, "geom_bpp");
+    std::printf("| %s | %llu | %.1f | %.0f/%.0f/%.0f/%.0f | %.2f | %.2f+%.2f=%.2f | %.2f+%.2f=%.2f | **%.2f** | %s | %s | %s | %s | %.2f | %.1f |\n",
+                r.name.c_str(), (unsigned long long)r.points, r.L, r.predictors[0], r.predictors[1], r.predictors[2],
+                r.predictors[3], r.correction, r.axial.tree, r.axial.geometry + r.axial.duplicates, r.axial.total,
+                r.radial.tree, r.radial.geometry + r.radial.duplicates, r.radial.total,
+                std::min(r.axial.total, r.radial.total), cell(paper, r.name, "axial").c_str(),
+                cell(paper, r.name, "radial").c_str(), cell(paper, r.name, "L").c_str(),
+                pt.empty() ? "" : (pt + "/" + pg).c_str(), r.encode_mpps, r.decode_mpps);
+  }
+  if (!a.json_output.empty()) {
+    Json js;
+    js.begin_array();
+    for (const Row& r : rows) {
+      js.begin_object();
+      js.field("model", r.name);
+      js.field("points", r.points);
+      js.field("unique_points", r.unique);
+      js.field("parts", r.parts);
+      js.field("L", r.L);
+      js.field("correction", r.correction);
+      js.key("predictors_percent"); js.begin_array(); for (double p : r.predictors) js.value(p); js.end_array();
+      for (const auto* c : {&r.axial, &r.radial}) {
+        js.key(c == &r.axial ? "axial" : "radial");
+        js.begin_object();
+        js.field("tree_bpp", c->tree); js.field("geometry_bpp", c->geometry);
+        js.field("duplicate_bpp", c->duplicates); js.field("total_bpp", c->total);
+        js.field("encode_seconds", c->encode_s);
+        js.end_object();
+      }
+      js.field("best_bpp", std::min(r.axial.total, r.radial.total));
+      std::string pa = cell(paper, r.name, "axial"), pr = cell(paper, r.name, "radial");
+      if (!pa.empty()) js.field("paper_axial_bpp", std::stod(pa));
+      if (!pr.empty()) js.field("paper_radial_bpp", std::stod(pr));
+      js.field("decode_mpoints_per_s", r.decode_mpps);
+      js.field("encode_mpoints_per_s", r.encode_mpps);
+      js.end_object();
+    }
+    js.end_array();
+    std::vector<uint8_t> bytes(js.str().begin(), js.str().end());
+    bytes.push_back('\n');
+    std::string err;
+    if (!write_file_atomic(a.json_output, bytes, err)) { std::fprintf(stderr, "ptz: %s\n", err.c_str()); return kIoError; }
+  }
+  return exit;
+}
+
+}  // namespace ptz::cli

@@ -1,0 +1,176 @@
+// ptz encode: one file or a batch spread over the cores.  A bad file is reported
+// and skipped; the exit status says that something failed.
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <mutex>
+#include <thread>
+
+#include "commands.h"
+#include "files.h"
+#include "io/io.h"
+#include "json.h"
+
+namespace ptz::cli {
+namespace {
+
+struct Job {
+  std::string input, output;
+  int exit = kOk;
+  std::string error, warning;
+  EncodeStats stats;
+  double step = 0, seconds = 0;
+};
+
+std::string output_for(const EncodeArgs& a, const std::string& in) {
+  if (!a.output.empty()) return a.output;
+  if (!a.directory.empty()) return a.directory + "/" + stem(in) + ".ptz";
+  return replace_extension(in, ".ptz");
+}
+
+void encode_one(const EncodeArgs& a, Job& job) {
+  auto t0 = std::chrono::steady_clock::now();
+  if (job.output != "-" && file_exists(job.output) && !a.force) {
+    job.exit = kIoError;
+    job.error = job.output + ": already exists (use -f to overwrite)";
+    return;
+  }
+  io::PointSet points;
+  std::string err;
+  bool ok;
+  if (job.input == "-") {
+    std::vector<uint8_t> bytes;
+    ok = read_file("-", bytes, err) && io::read_points_from_memory("stdin", bytes.data(), bytes.size(), points, err);
+  } else {
+    ok = io::read_points(job.input, points, err);
+  }
+  if (!ok) { job.exit = kBadInput; job.error = err; return; }
+  if (points.dropped)
+    job.warning = job.input + ": dropped " + std::to_string(points.dropped) + " points with NaN or infinite coordinates";
+  if (points.size() == 0) { job.exit = kBadInput; job.error = job.input + ": no valid points to encode"; return; }
+  EncodeOptions opt;
+  opt.bits = a.bits;
+  opt.coder = a.coder;
+  std::vector<uint8_t> out;
+  Status s = encode(points.xyz.data(), points.size(), opt, out, &job.stats);
+  if (!s.ok()) { job.exit = kBadInput; job.error = job.input + ": " + s.message; return; }
+  Header h;
+  read_header(out.data(), out.size(), h);
+  job.step = h.step;
+  if (!write_file_atomic(job.output, out, err)) { job.exit = kIoError; job.error = err; return; }
+  job.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+std::string summary(const Job& j) {
+  char buf[512];
+  const EncodeStats& s = j.stats;
+  std::snprintf(buf, sizeof buf, "%s: %llu points -> %s, %.2f bpp (%s), step %.6g, %.2f s", j.input.c_str(),
+                (unsigned long long)s.points, human_bytes(s.total_bytes).c_str(), 8.0 * s.total_bytes / double(s.points),
+                coder_name(s.coder), j.step, j.seconds);
+  return buf;
+}
+
+std::string details(const Job& j) {
+  const EncodeStats& s = j.stats;
+  const double n = double(s.points);
+  char buf[512];
+  std::snprintf(buf, sizeof buf,
+                "  unique %llu, parts %llu, L %.1f, predictors B %.1f%% L %.1f%% R %.1f%% F %.1f%%, correction %.2f,"
+                " tree %.2f + geometry %.2f + duplicates %.2f bpp, axial %s, radial %s",
+                (unsigned long long)s.unique_points, (unsigned long long)s.parts, s.max_L,
+                100.0 * s.predictors[0] / n, 100.0 * s.predictors[1] / n, 100.0 * s.predictors[2] / n,
+                100.0 * s.predictors[3] / n, s.mean_correction, 8.0 * s.tree_bytes / n, 8.0 * s.geometry_bytes / n,
+                8.0 * s.duplicate_bytes / n, s.axial_bytes ? human_bytes(s.axial_bytes).c_str() : "-",
+                s.radial_bytes ? human_bytes(s.radial_bytes).c_str() : "-");
+  return buf;
+}
+
+void json_job(Json& js, const Job& j) {
+  js.begin_object();
+  js.field("input", j.input);
+  js.field("output", j.output);
+  js.field("ok", j.exit == kOk);
+  if (j.exit != kOk) js.field("error", j.error);
+  if (!j.warning.empty()) js.field("warning", j.warning);
+  if (j.exit == kOk) {
+    const EncodeStats& s = j.stats;
+    js.field("points", s.points);
+    js.field("unique_points", s.unique_points);
+    js.field("parts", s.parts);
+    js.field("bytes", uint64_t(s.total_bytes));
+    js.field("bpp", 8.0 * s.total_bytes / double(s.points));
+    js.field("coder", coder_name(s.coder));
+    js.field("L", s.max_L);
+    js.field("seconds", j.seconds);
+  }
+  js.end_object();
+}
+
+}  // namespace
+
+int run_encode(const EncodeArgs& a) {
+  if (!a.output.empty() && a.inputs.size() > 1) {
+    std::fprintf(stderr, "ptz: -o takes one input; use -d DIR for several\n");
+    return kUsage;
+  }
+  if (!a.directory.empty() && !is_directory(a.directory)) {
+    std::fprintf(stderr, "ptz: %s: not a directory\n", a.directory.c_str());
+    return kIoError;
+  }
+  std::vector<Job> jobs(a.inputs.size());
+  for (size_t i = 0; i < jobs.size(); ++i) {
+    jobs[i].input = a.inputs[i];
+    if (a.inputs[i] == "-" && a.output.empty()) {
+      std::fprintf(stderr, "ptz: reading standard input needs -o\n");
+      return kUsage;
+    }
+    jobs[i].output = output_for(a, a.inputs[i]);
+  }
+  unsigned threads = a.threads > 0 ? unsigned(a.threads) : std::max(1u, std::thread::hardware_concurrency());
+  threads = std::min<unsigned>(threads, unsigned(jobs.size()));
+  const bool progress = !a.say.quiet && !a.say.json && jobs.size() > 1 && isatty(STDERR_FILENO);
+
+  std::mutex print;
+  std::atomic<size_t> next{0};
+  size_t finished = 0;
+  auto worker = [&] {
+    for (size_t i; (i = next++) < jobs.size();) {
+      encode_one(a, jobs[i]);
+      std::lock_guard<std::mutex> lock(print);
+      ++finished;
+      const Job& j = jobs[i];
+      if (progress) std::fprintf(stderr, "\r\033[K");
+      if (!j.warning.empty() && !a.say.quiet) std::fprintf(stderr, "ptz: warning: %s\n", j.warning.c_str());
+      if (j.exit != kOk) std::fprintf(stderr, "ptz: %s\n", j.error.c_str());
+      else if (!a.say.quiet && !a.say.json) {
+        std::fprintf(stderr, "%s\n", summary(j).c_str());
+        if (a.say.verbose) std::fprintf(stderr, "%s\n", details(j).c_str());
+      }
+      if (progress && finished < jobs.size())
+        std::fprintf(stderr, "[%zu/%zu] encoding...", finished, jobs.size());
+    }
+  };
+  std::vector<std::thread> pool;
+  for (unsigned t = 1; t < threads; ++t) pool.emplace_back(worker);
+  worker();
+  for (auto& t : pool) t.join();
+
+  int exit = kOk;
+  size_t failed = 0;
+  for (const Job& j : jobs) { exit = std::max(exit, j.exit); failed += j.exit != kOk; }
+  if (a.say.json) {
+    Json js;
+    js.begin_array();
+    for (const Job& j : jobs) json_job(js, j);
+    js.end_array();
+    std::printf("%s\n", js.str().c_str());
+  }
+  if (failed && jobs.size() > 1)
+    std::fprintf(stderr, "ptz: %zu of %zu files failed\n", failed, jobs.size());
+  return exit;
+}
+
+}  // namespace ptz::cli

@@ -1,0 +1,107 @@
+// ptz info: what a .ptz file holds, from its header and a full decode (the
+// predictor mix and the exact bounding box need the points).
+#include <algorithm>
+#include <cstdio>
+
+#include "commands.h"
+#include "files.h"
+#include "json.h"
+
+namespace ptz::cli {
+namespace {
+
+struct Info {
+  Header h;
+  DecodeStats ds;
+  double lo[3], hi[3];
+};
+
+int describe(const std::string& path, Info& info, std::string& err) {
+  std::vector<uint8_t> bytes;
+  if (!read_file(path, bytes, err)) return kIoError;
+  Cloud cloud;
+  Status s = decode(bytes.data(), bytes.size(), cloud, {}, &info.ds);
+  if (!s.ok()) { err = path + ": " + s.message; return kBadInput; }
+  info.h = cloud.header;
+  uint32_t qlo[3] = {UINT32_MAX, UINT32_MAX, UINT32_MAX}, qhi[3] = {0, 0, 0};
+  for (size_t i = 0; i < cloud.q.size(); i += 3)
+    for (int a = 0; a < 3; ++a) { qlo[a] = std::min(qlo[a], cloud.q[i + a]); qhi[a] = std::max(qhi[a], cloud.q[i + a]); }
+  for (int a = 0; a < 3; ++a) {
+    info.lo[a] = info.h.origin[a] + qlo[a] * info.h.step;
+    info.hi[a] = info.h.origin[a] + qhi[a] * info.h.step;
+  }
+  return kOk;
+}
+
+void print_text(const std::string& path, const Info& i) {
+  const Header& h = i.h;
+  const double n = double(h.points);
+  uint64_t predicted = i.ds.predictors[0] + i.ds.predictors[1] + i.ds.predictors[2] + i.ds.predictors[3];
+  double np = predicted ? double(predicted) : 1;
+  std::printf("%s\n", path.c_str());
+  std::printf("  format       ptz version %d, %s coder\n", h.version, coder_name(h.coder));
+  std::printf("  points       %llu (%llu unique, %llu trees)\n", (unsigned long long)h.points,
+              (unsigned long long)h.unique_points, (unsigned long long)h.parts);
+  std::printf("  grid         %d bits, step %.9g, origin (%.9g, %.9g, %.9g)\n", h.bits, h.step, h.origin[0],
+              h.origin[1], h.origin[2]);
+  std::printf("  bounding box (%.9g, %.9g, %.9g) - (%.9g, %.9g, %.9g)\n", i.lo[0], i.lo[1], i.lo[2], i.hi[0],
+              i.hi[1], i.hi[2]);
+  std::printf("  bytes        %zu\n", h.file_bytes);
+  std::printf("  bits/point   %.3f total = tree %.3f + geometry %.3f + duplicates %.3f + header %.3f\n",
+              8.0 * h.file_bytes / n, 8.0 * h.tree_bytes / n, 8.0 * h.geometry_bytes / n,
+              8.0 * h.duplicate_bytes / n,
+              8.0 * (h.file_bytes - h.tree_bytes - h.geometry_bytes - h.duplicate_bytes) / n);
+  std::printf("  predictors   base %.1f%%, left %.1f%%, right %.1f%%, forward %.1f%%\n",
+              100.0 * i.ds.predictors[0] / np, 100.0 * i.ds.predictors[1] / np, 100.0 * i.ds.predictors[2] / np,
+              100.0 * i.ds.predictors[3] / np);
+  std::printf("  L            %.2f grid steps (largest per-tree bound)\n", double(h.max_L));
+}
+
+void print_json(Json& js, const std::string& path, const Info& i) {
+  const Header& h = i.h;
+  const double n = double(h.points);
+  js.begin_object();
+  js.field("file", path);
+  js.field("version", h.version);
+  js.field("coder", coder_name(h.coder));
+  js.field("points", h.points);
+  js.field("unique_points", h.unique_points);
+  js.field("parts", h.parts);
+  js.field("bits", h.bits);
+  js.field("step", h.step);
+  js.key("origin"); js.begin_array(); for (double o : h.origin) js.value(o); js.end_array();
+  js.key("min"); js.begin_array(); for (double v : i.lo) js.value(v); js.end_array();
+  js.key("max"); js.begin_array(); for (double v : i.hi) js.value(v); js.end_array();
+  js.field("bytes", uint64_t(h.file_bytes));
+  js.field("bpp", 8.0 * h.file_bytes / n);
+  js.field("tree_bpp", 8.0 * h.tree_bytes / n);
+  js.field("geometry_bpp", 8.0 * h.geometry_bytes / n);
+  js.field("duplicate_bpp", 8.0 * h.duplicate_bytes / n);
+  js.key("predictors");
+  js.begin_object();
+  const char* names[4] = {"base", "left", "right", "forward"};
+  for (int p = 0; p < 4; ++p) js.field(names[p], i.ds.predictors[p]);
+  js.end_object();
+  js.field("L", double(h.max_L));
+  js.end_object();
+}
+
+}  // namespace
+
+int run_info(const InfoArgs& a) {
+  int exit = kOk;
+  Json js;
+  if (a.say.json) js.begin_array();
+  for (const std::string& path : a.inputs) {
+    Info info;
+    std::string err;
+    int code = describe(path, info, err);
+    if (code != kOk) { std::fprintf(stderr, "ptz: %s\n", err.c_str()); exit = std::max(exit, code); continue; }
+    if (a.say.json) print_json(js, path, info);
+    else print_text(path, info);
+  }
+  if (a.say.json) { js.end_array(); std::printf("%s\n", js.str().c_str()); }
+  return exit;
+}
+
+}  // namespace ptz::cli

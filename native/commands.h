@@ -1,0 +1,46 @@
+// The subcommands of the ptz tool.  Each returns a process exit code (files.h).
+#pragma once
+#include <string>
+#include <vector>
+
+#include "ptz/ptz.h"
+
+namespace ptz::cli {
+
+struct Verbosity { bool quiet = false, verbose = false, json = false; };
+
+struct EncodeArgs {
+  std::vector<std::string> inputs;
+  std::string output, directory;
+  int bits = 12;
+  Coder coder = Coder::automatic;
+  int threads = 0;  // 0: one per core
+  bool force = false;
+  Verbosity say;
+};
+int run_encode(const EncodeArgs& a);
+
+struct DecodeArgs {
+  std::string input, output, raw_grid;
+  bool force = false;
+  uint64_t max_points = DecodeLimits{}.max_points;
+  Verbosity say;
+};
+int run_decode(const DecodeArgs& a);
+
+struct InfoArgs {
+  std::vector<std::string> inputs;
+  Verbosity say;
+};
+int run_info(const InfoArgs& a);
+
+struct BenchArgs {
+  std::vector<std::string> inputs;
+  std::string paper_table, json_output;
+  int bits = 12;
+  int runs = 5;
+  Verbosity say;
+};
+int run_bench(const BenchArgs& a);
+
+}  // namespace ptz::cli

@@ -1,0 +1,87 @@
+#include "files.h"
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+namespace ptz::cli {
+
+bool read_file(const std::string& path, std::vector<uint8_t>& out, std::string& error) {
+  out.clear();
+  if (path != "-" && is_directory(path)) { error = path + ": is a directory"; return false; }
+  FILE* f = path == "-" ? stdin : std::fopen(path.c_str(), "rb");
+  if (!f) { error = path + ": " + std::strerror(errno); return false; }
+  uint8_t buf[1 << 16];
+  size_t n;
+  while ((n = std::fread(buf, 1, sizeof buf, f)) > 0) out.insert(out.end(), buf, buf + n);
+  bool bad = std::ferror(f);
+  if (f != stdin) std::fclose(f);
+  if (bad) { error = path + ": read error"; return false; }
+  return true;
+}
+
+bool write_file_atomic(const std::string& path, const std::vector<uint8_t>& data, std::string& error) {
+  if (path == "-") {
+    if (isatty(STDOUT_FILENO)) { error = "refusing to write binary data to a terminal"; return false; }
+    if (std::fwrite(data.data(), 1, data.size(), stdout) != data.size() || std::fflush(stdout) != 0) {
+      error = "write error on standard output"; return false;
+    }
+    return true;
+  }
+  std::string tmp = path + ".tmp.XXXXXX";
+  std::vector<char> name(tmp.begin(), tmp.end());
+  name.push_back('\0');
+  int fd = mkstemp(name.data());
+  if (fd < 0) { error = path + ": cannot create: " + std::strerror(errno); return false; }
+  size_t done = 0;
+  while (done < data.size()) {
+    ssize_t w = ::write(fd, data.data() + done, data.size() - done);
+    if (w < 0) { if (errno == EINTR) continue; break; }
+    done += size_t(w);
+  }
+  bool ok = done == data.size() && ::fsync(fd) == 0;
+  int saved = errno;
+  ok = (::close(fd) == 0) && ok;
+  ::chmod(name.data(), 0644);
+  if (!ok || std::rename(name.data(), path.c_str()) != 0) {
+    if (ok) saved = errno;
+    ::unlink(name.data());
+    error = path + ": write failed: " + std::strerror(saved);
+    return false;
+  }
+  return true;
+}
+
+bool file_exists(const std::string& path) { struct stat s; return ::stat(path.c_str(), &s) == 0; }
+bool is_directory(const std::string& path) { struct stat s; return ::stat(path.c_str(), &s) == 0 && S_ISDIR(s.st_mode); }
+
+std::string base_name(const std::string& path) {
+  size_t slash = path.find_last_of('/');
+  return slash == std::string::npos ? path : path.substr(slash + 1);
+}
+
+std::string stem(const std::string& path) {
+  std::string b = base_name(path);
+  size_t dot = b.find_last_of('.');
+  return dot == std::string::npos || dot == 0 ? b : b.substr(0, dot);
+}
+
+std::string replace_extension(const std::string& path, const std::string& ext) {
+  size_t slash = path.find_last_of('/');
+  size_t dot = path.find_last_of('.');
+  if (dot == std::string::npos || (slash != std::string::npos && dot < slash) || dot == slash + 1) return path + ext;
+  return path.substr(0, dot) + ext;
+}
+
+std::string human_bytes(uint64_t b) {
+  char buf[32];
+  if (b < 1024) std::snprintf(buf, sizeof buf, "%llu B", (unsigned long long)b);
+  else if (b < (1u << 20)) std::snprintf(buf, sizeof buf, "%.1f KB", b / 1024.0);
+  else std::snprintf(buf, sizeof buf, "%.2f MB", b / 1048576.0);
+  return buf;
+}
+
+}  // namespace ptz::cli

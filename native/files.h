@@ -1,0 +1,27 @@
+// File helpers of the command line tool: whole-file reads and atomic writes.
+#pragma once
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace ptz::cli {
+
+// Exit codes (documented in README.md).
+enum Exit : int { kOk = 0, kUsage = 1, kBadInput = 2, kIoError = 3 };
+
+// Reads a whole file ("-" = standard input).  False with a one-line reason.
+bool read_file(const std::string& path, std::vector<uint8_t>& out, std::string& error);
+
+// Writes to a temporary file beside `path` and renames it into place, so a failed or
+// interrupted run never leaves a truncated file or clobbers a good one.  "-" writes
+// to standard output (refused when it is a terminal).
+bool write_file_atomic(const std::string& path, const std::vector<uint8_t>& data, std::string& error);
+
+bool file_exists(const std::string& path);
+bool is_directory(const std::string& path);
+std::string base_name(const std::string& path);       // "a/b/bunny.obj" -> "bunny.obj"
+std::string stem(const std::string& path);            // "a/b/bunny.obj" -> "bunny"
+std::string replace_extension(const std::string& path, const std::string& ext);
+std::string human_bytes(uint64_t bytes);              // "52.1 KB"
+
+}  // namespace ptz::cli

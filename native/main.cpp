@@ -1,0 +1,72 @@
+// ptz: encode point clouds to .ptz, decode them to PLY, inspect and benchmark them.
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <map>
+
+#include "commands.h"
+#include "files.h"
+
+using namespace ptz::cli;
+
+namespace {
+void add_verbosity(CLI::App* app, Verbosity& v, bool json) {
+  app->add_flag("-q,--quiet", v.quiet, "Print errors only");
+  app->add_flag("-v,--verbose", v.verbose, "Print more detail");
+  if (json) app->add_flag("--json", v.json, "Print machine-readable JSON");
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"ptz: spanning-tree compression of dense point clouds (Merry, Marais & Gain)"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "ptz 1.0.0 (format version 1)");
+
+  EncodeArgs enc;
+  std::map<std::string, ptz::Coder> coders{
+      {"auto", ptz::Coder::automatic}, {"axial", ptz::Coder::axial}, {"radial", ptz::Coder::radial}};
+  CLI::App* e = app.add_subcommand("encode", "Encode point files (PLY, PCD, XYZ/PTS, OBJ, OFF) to .ptz");
+  e->add_option("inputs", enc.inputs, "Input files ('-' for standard input)")->required();
+  auto* out_opt = e->add_option("-o,--output", enc.output, "Output file (one input only; '-' for standard output)");
+  e->add_option("-d,--directory", enc.directory, "Output folder (one NAME.ptz per input)")->excludes(out_opt);
+  e->add_option("-b,--bits", enc.bits, "Bits per coordinate")->check(CLI::Range(ptz::kMinBits, ptz::kMaxBits));
+  e->add_option("--coder", enc.coder, "Correction coder: auto keeps the smaller of axial and radial")
+      ->transform(CLI::CheckedTransformer(coders, CLI::ignore_case));
+  e->add_option("-j,--threads", enc.threads, "Files encoded in parallel (default: one per core)")
+      ->check(CLI::Range(0, 256));
+  e->add_flag("-f,--force", enc.force, "Overwrite existing outputs");
+  add_verbosity(e, enc.say, true);
+
+  DecodeArgs dec;
+  CLI::App* d = app.add_subcommand("decode", "Decode a .ptz file to binary PLY");
+  d->add_option("input", dec.input, "Input .ptz ('-' for standard input)")->required();
+  d->add_option("-o,--output", dec.output, "Output .ply ('-' for standard output)");
+  d->add_option("--raw-grid", dec.raw_grid, "Also write the grid coordinates as little-endian uint32 x,y,z");
+  d->add_option("--max-points", dec.max_points, "Refuse files with more points than this");
+  d->add_flag("-f,--force", dec.force, "Overwrite existing outputs");
+  add_verbosity(d, dec.say, false);
+
+  InfoArgs inf;
+  CLI::App* i = app.add_subcommand("info", "Describe .ptz files: points, grid, sizes, predictor mix");
+  i->add_option("inputs", inf.inputs, "Input .ptz files")->required();
+  add_verbosity(i, inf.say, true);
+
+  BenchArgs ben;
+  CLI::App* b = app.add_subcommand("bench", "Measure bits per point and speed on point files");
+  b->add_option("inputs", ben.inputs, "Input point files")->required();
+  b->add_option("--paper", ben.paper_table, "The paper's Table 1/2 as TSV, printed beside the results");
+  b->add_option("--json-out", ben.json_output, "Also write the results as JSON to this file");
+  b->add_option("-b,--bits", ben.bits, "Bits per coordinate")->check(CLI::Range(ptz::kMinBits, ptz::kMaxBits));
+  b->add_option("--runs", ben.runs, "Timed runs per measurement (median is reported)")->check(CLI::Range(1, 100));
+  add_verbosity(b, ben.say, false);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& err) {
+    return app.exit(err) == 0 ? kOk : kUsage;
+  }
+  if (e->parsed()) return run_encode(enc);
+  if (d->parsed()) return run_decode(dec);
+  if (i->parsed()) return run_info(inf);
+  if (b->parsed()) return run_bench(ben);
+  return kUsage;
+}

@@ -1,0 +1,10 @@
+find_package(Catch2 2 REQUIRED)
+include(Catch)
+file(GLOB PTZ_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+add_executable(ptz_tests ${PTZ_TEST_SOURCES})
+target_link_libraries(ptz_tests PRIVATE ptz_encode ptz_io Catch2::Catch2WithMain)
+target_include_directories(ptz_tests PRIVATE ${CMAKE_SOURCE_DIR}/codec/src)
+target_compile_definitions(ptz_tests PRIVATE
+  PTZ_SHARED_MODELS="${CMAKE_SOURCE_DIR}/../shared/models"
+  PTZ_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
+catch_discover_tests(ptz_tests WORKING_DIRECTORY ${CMAKE_BINARY_DIR})

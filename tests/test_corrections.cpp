@@ -1,0 +1,71 @@
+// Unit tests of the axial and radial correction coders.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <random>
+#include <set>
+#include <tuple>
+
+#include "corrections.h"
+
+using namespace ptz;
+
+TEST_CASE("radial: rounded length is exact", "[corrections]") {
+  for (int x = -20; x <= 20; ++x)
+    for (int y = -20; y <= 20; ++y)
+      for (int z = -3; z <= 3; ++z) {
+        double l = std::sqrt(double(x * x + y * y + z * z));
+        REQUIRE(rounded_length({x, y, z}) == uint32_t(std::floor(l + 0.5)));
+      }
+  CHECK(rounded_length({1000000, 0, 0}) == 1000000u);
+}
+
+TEST_CASE("radial: each shell lists exactly the vectors of its rounded length, sorted", "[corrections]") {
+  ShellTable table;
+  size_t total = 0;
+  for (uint32_t r = 0; r <= 12; ++r) {
+    const auto& s = table.shell(r);
+    std::set<std::tuple<int, int, int>> seen;
+    for (size_t i = 0; i < s.size(); ++i) {
+      Vec3i v{s[i].x, s[i].y, s[i].z};
+      REQUIRE(rounded_length(v) == r);
+      REQUIRE(table.index_of(v, r) == i);
+      seen.insert({v.x, v.y, v.z});
+      if (i) REQUIRE(std::make_tuple(s[i - 1].x, s[i - 1].y, s[i - 1].z) < std::make_tuple(v.x, v.y, v.z));
+    }
+    REQUIRE(seen.size() == s.size());
+    total += s.size();
+  }
+  size_t brute = 0;
+  for (int x = -13; x <= 13; ++x)
+    for (int y = -13; y <= 13; ++y)
+      for (int z = -13; z <= 13; ++z) brute += rounded_length({x, y, z}) <= 12;
+  CHECK(total == brute);
+  CHECK(table.shell(kRadialMaxShell).size() < kMaxUniform);
+}
+
+TEST_CASE("corrections: axial and radial round-trip short and long corrections", "[corrections]") {
+  std::mt19937 rng(4);
+  std::vector<std::pair<Predictor, Vec3i>> cs;
+  for (int i = 0; i < 20000; ++i) {
+    int range = i % 10 == 0 ? 5000 : (i % 3 == 0 ? 70 : 6);  // beyond the radial table too
+    std::uniform_int_distribution<int> c(-range, range);
+    cs.push_back({Predictor(i % 4), Vec3i{c(rng), c(rng), c(rng)}});
+  }
+  cs.push_back({kBase, Vec3i{(1 << 22), -(1 << 22), 0}});
+  for (int radial = 0; radial < 2; ++radial) {
+    std::vector<uint8_t> buf;
+    {
+      RangeEncoder enc(buf);
+      AxialCoder ax;
+      RadialCoder rad;
+      for (auto& [p, c] : cs) radial ? rad.encode(enc, p, c) : ax.encode(enc, p, c);
+      enc.finish();
+    }
+    RangeDecoder dec(buf.data(), buf.size());
+    AxialCoder ax;
+    RadialCoder rad;
+    for (auto& [p, c] : cs) REQUIRE((radial ? rad.decode(dec, p) : ax.decode(dec, p)) == c);
+    CHECK_FALSE(dec.failed());
+  }
+}

@@ -1,0 +1,109 @@
+// The decoder treats every byte as hostile: damaged files give an error, never a
+// crash, an out-of-bounds access or an unbounded allocation.
+#include <catch2/catch.hpp>
+
+#include <cstring>
+#include <random>
+
+#include "checksum.h"
+#include "test_util.h"
+
+using namespace ptz_test;
+
+namespace {
+std::vector<uint8_t> sample_file(ptz::Coder coder) {
+  return encode_or_fail(concat(concat(wavy_grid(30, 30), random_noise(100)), plane_grid(5, 5)), coder);
+}
+// Re-seals a modified file with a valid checksum, so the damage reaches the streams.
+void reseal(std::vector<uint8_t>& f) {
+  uint32_t c = ptz::crc32(f.data(), f.size() - 4);
+  for (int i = 0; i < 4; ++i) f[f.size() - 4 + i] = uint8_t(c >> (8 * i));
+}
+bool decodes(const std::vector<uint8_t>& f, ptz::Cloud& c) { return ptz::decode(f.data(), f.size(), c).ok(); }
+}  // namespace
+
+TEST_CASE("decoder: empty input is an error", "[hostile]") {
+  ptz::Cloud c;
+  ptz::Status s = ptz::decode(nullptr, 0, c);
+  CHECK_FALSE(s.ok());
+  CHECK(s.message.find("empty") != std::string::npos);
+}
+
+TEST_CASE("decoder: every truncation of a file is an error", "[hostile]") {
+  for (ptz::Coder coder : {ptz::Coder::axial, ptz::Coder::radial}) {
+    std::vector<uint8_t> f = sample_file(coder);
+    for (size_t n = 0; n < f.size(); ++n) {
+      ptz::Cloud c;
+      REQUIRE_FALSE(ptz::decode(f.data(), n, c).ok());
+      REQUIRE(c.q.empty());
+    }
+  }
+}
+
+TEST_CASE("decoder: a changed byte anywhere fails the checksum", "[hostile]") {
+  std::vector<uint8_t> f = sample_file(ptz::Coder::radial);
+  for (size_t i = 0; i < f.size(); ++i) {
+    std::vector<uint8_t> g = f;
+    g[i] ^= 0x10;
+    ptz::Cloud c;
+    ptz::Status s = ptz::decode(g.data(), g.size(), c);
+    REQUIRE_FALSE(s.ok());
+  }
+}
+
+TEST_CASE("decoder: damage behind a valid checksum is caught or decodes to valid points", "[hostile]") {
+  std::mt19937 rng(7);
+  for (ptz::Coder coder : {ptz::Coder::axial, ptz::Coder::radial}) {
+    const std::vector<uint8_t> f = sample_file(coder);
+    ptz::Header h;
+    REQUIRE(ptz::read_header(f.data(), f.size(), h).ok());
+    int rejected = 0;
+    for (int trial = 0; trial < 3000; ++trial) {
+      std::vector<uint8_t> g = f;
+      int flips = 1 + int(rng() % 4);
+      for (int k = 0; k < flips; ++k) g[rng() % (g.size() - 4)] ^= uint8_t(1 + rng() % 255);
+      reseal(g);
+      ptz::Cloud c;
+      if (!decodes(g, c)) { ++rejected; REQUIRE(c.q.empty()); continue; }
+      const uint32_t maxq = (1u << c.header.bits) - 1;
+      REQUIRE(c.q.size() == 3 * c.header.points);
+      for (uint32_t v : c.q) REQUIRE(v <= maxq);
+    }
+    CHECK(rejected > 1500);  // most damage is detected as such
+  }
+}
+
+TEST_CASE("decoder: impossible header fields are rejected", "[hostile]") {
+  const std::vector<uint8_t> f = sample_file(ptz::Coder::axial);
+  struct Edit { size_t offset; uint8_t value; const char* what; };
+  const Edit edits[] = {{4, 2, "version"},   {16, 3, "bits below 4"}, {16, 30, "bits above 21"},
+                        {17, 7, "coder"},    {18, 1, "attributes"},   {20, 0, "chunk count"},
+                        {15, 0x40, "points"}, {71, 0x7f, "unique points"}};
+  for (const Edit& e : edits) {
+    std::vector<uint8_t> g = f;
+    g[e.offset] = e.value;
+    reseal(g);
+    ptz::Cloud c;
+    INFO(e.what);
+    CHECK_FALSE(decodes(g, c));
+  }
+  std::vector<uint8_t> nan = f;
+  const double bad = std::nan("");
+  std::memcpy(&nan[24], &bad, 8);
+  reseal(nan);
+  ptz::Cloud c;
+  CHECK_FALSE(decodes(nan, c));
+}
+
+TEST_CASE("decoder: the point limit is enforced before decoding", "[hostile]") {
+  const std::vector<uint8_t> f = sample_file(ptz::Coder::axial);
+  ptz::DecodeLimits limits;
+  limits.max_points = 10;
+  ptz::Cloud c;
+  ptz::Status s = ptz::decode(f.data(), f.size(), c, limits);
+  CHECK_FALSE(s.ok());
+  CHECK(s.message.find("limit") != std::string::npos);
+  limits.max_points = 1 << 20;
+  limits.max_memory = 100;
+  CHECK_FALSE(ptz::decode(f.data(), f.size(), c, limits).ok());
+}

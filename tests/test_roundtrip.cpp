@@ -1,0 +1,148 @@
+// Exact round trips: the decoded multiset of grid points equals the quantised input.
+#include <catch2/catch.hpp>
+
+#include <dirent.h>
+
+#include "io/io.h"
+#include "test_util.h"
+
+using namespace ptz_test;
+
+namespace {
+
+void check_round_trip(const Points& p, ptz::Coder coder, int bits = 12) {
+  std::vector<uint8_t> file = encode_or_fail(p, coder, bits);
+  ptz::Cloud cloud;
+  ptz::Status s = ptz::decode(file.data(), file.size(), cloud);
+  REQUIRE(s.ok());
+  REQUIRE(cloud.header.points == p.size() / 3);
+  REQUIRE(cloud.header.coder == coder);
+  REQUIRE(decoded_grid(cloud) == expected_grid(p, cloud.header));
+}
+
+struct Case { const char* name; Points points; };
+
+std::vector<Case> synthetic_cases() {
+  return {
+      {"plane grid", plane_grid(60, 50)},
+      {"curved sheet grid", wavy_grid(80, 70)},
+      {"sphere lat-long grid", sphere_latlong(40, 80)},
+      {"random sphere", random_sphere(3000)},
+      {"random noise", random_noise(2000)},
+      {"one point", {1.5, -2.0, 3.0}},
+      {"two points", {0, 0, 0, 1, 2, 3}},
+      {"all points equal", Points(3 * 500, 7.25)},
+      {"collinear points", [] { Points p; for (int i = 0; i < 700; ++i) p.insert(p.end(), {i * 0.5, i * 0.25, -i * 1.0}); return p; }()},
+      {"two far-apart parts", concat(wavy_grid(40, 40), translated(wavy_grid(40, 40), 100.0))},
+      {"duplicated grid", concat(plane_grid(30, 30), plane_grid(30, 30))},
+  };
+}
+
+}  // namespace
+
+TEST_CASE("round trip: synthetic clouds decode to exactly the quantised points", "[roundtrip]") {
+  for (const Case& c : synthetic_cases())
+    for (ptz::Coder coder : {ptz::Coder::axial, ptz::Coder::radial}) {
+      INFO(c.name << " with the " << ptz::coder_name(coder) << " coder");
+      check_round_trip(c.points, coder);
+    }
+}
+
+TEST_CASE("round trip: every bit depth from 4 to 21", "[roundtrip]") {
+  Points p = concat(sphere_latlong(20, 40), random_noise(300));
+  for (int bits = ptz::kMinBits; bits <= ptz::kMaxBits; ++bits) {
+    INFO("bits " << bits);
+    check_round_trip(p, ptz::Coder::axial, bits);
+    check_round_trip(p, ptz::Coder::radial, bits);
+  }
+}
+
+TEST_CASE("round trip: automatic coder keeps the smaller of axial and radial", "[roundtrip]") {
+  Points p = random_sphere(4000);
+  ptz::EncodeStats st;
+  std::vector<uint8_t> best = encode_or_fail(p, ptz::Coder::automatic, 12, &st);
+  size_t axial = encode_or_fail(p, ptz::Coder::axial).size(), radial = encode_or_fail(p, ptz::Coder::radial).size();
+  CHECK(best.size() == std::min(axial, radial));
+  CHECK(st.axial_bytes == axial);
+  CHECK(st.radial_bytes == radial);
+}
+
+TEST_CASE("determinism: the same input gives the same bytes", "[roundtrip]") {
+  Points p = wavy_grid(70, 60);
+  CHECK(encode_or_fail(p, ptz::Coder::automatic) == encode_or_fail(p, ptz::Coder::automatic));
+}
+
+TEST_CASE("lossless re-encoding: decode, encode again and decode give the same points", "[roundtrip]") {
+  Points p = concat(wavy_grid(50, 50), random_noise(200));
+  std::vector<uint8_t> first = encode_or_fail(p, ptz::Coder::automatic);
+  ptz::Cloud a;
+  REQUIRE(ptz::decode(first.data(), first.size(), a).ok());
+  Points world(a.q.size());
+  ptz::dequantize(a, world.data());
+  std::vector<uint8_t> second = encode_or_fail(world, ptz::Coder::automatic);
+  ptz::Cloud b;
+  REQUIRE(ptz::decode(second.data(), second.size(), b).ok());
+  CHECK(decoded_grid(a) == decoded_grid(b));
+  CHECK(b.header.step == Approx(a.header.step).epsilon(1e-12));
+}
+
+TEST_CASE("spanning forest: two far-apart copies cost about twice one copy", "[roundtrip]") {
+  Points one = wavy_grid(60, 60);  // x extent 0.59
+  // The copy sits 15 extents away, so that 16 bits give the pair the grid step that
+  // 12 bits give one copy (16 * 0.59 / 65535 = 0.59 / 4095 to 0.02%).
+  Points two = concat(one, translated(one, 15 * 0.59));
+  ptz::EncodeStats s1, s2;
+  size_t a = encode_or_fail(one, ptz::Coder::automatic, 12, &s1).size();
+  size_t b = encode_or_fail(two, ptz::Coder::automatic, 16, &s2).size();
+  CHECK(s2.parts == 2 * s1.parts);
+  CHECK(double(b) <= 2.05 * double(a));
+  CHECK(s2.max_L == Approx(s1.max_L).epsilon(0.2));  // no bridge edge between the copies
+}
+
+TEST_CASE("duplicates: every copy is kept and costs little", "[roundtrip]") {
+  Points grid = wavy_grid(50, 50);
+  Points four = concat(concat(grid, grid), concat(grid, grid));
+  ptz::EncodeStats st;
+  std::vector<uint8_t> f = encode_or_fail(four, ptz::Coder::automatic, 12, &st);
+  CHECK(st.unique_points == grid.size() / 3);
+  size_t single = encode_or_fail(grid, ptz::Coder::automatic).size();
+  CHECK(f.size() < single + single / 8);
+  check_round_trip(four, ptz::Coder::radial);
+}
+
+TEST_CASE("encoder: refuses empty, non-finite and out-of-range input with a message", "[roundtrip]") {
+  std::vector<uint8_t> out;
+  ptz::EncodeOptions o;
+  CHECK_FALSE(ptz::encode(nullptr, 0, o, out).ok());
+  Points nan = {0, 0, 0, std::nan(""), 1, 1};
+  ptz::Status s = ptz::encode(nan.data(), 2, o, out);
+  CHECK_FALSE(s.ok());
+  CHECK(s.message.find("non-finite") != std::string::npos);
+  Points huge = {-1e308, 0, 0, 1e308, 0, 0};
+  CHECK_FALSE(ptz::encode(huge.data(), 2, o, out).ok());
+  Points fine = {0, 0, 0};
+  o.bits = 3;
+  CHECK_FALSE(ptz::encode(fine.data(), 1, o, out).ok());
+  o.bits = 22;
+  CHECK_FALSE(ptz::encode(fine.data(), 1, o, out).ok());
+  CHECK(out.empty());
+}
+
+TEST_CASE("round trip: every model in ../shared/models, both coders", "[roundtrip][models]") {
+  DIR* dir = opendir(PTZ_SHARED_MODELS);
+  if (!dir) { WARN("skipped: " PTZ_SHARED_MODELS " is absent"); return; }
+  std::vector<std::string> files;
+  while (dirent* e = readdir(dir)) {
+    std::string n = e->d_name;
+    if (n != "README.md" && n[0] != '.') files.push_back(std::string(PTZ_SHARED_MODELS) + "/" + n);
+  }
+  closedir(dir);
+  REQUIRE(!files.empty());
+  for (const std::string& f : files) {
+    ptz::io::PointSet pts;
+    std::string err;
+    INFO(f);
+    REQUIRE(ptz::io::read_points(f, pts, err));
+    for (ptz::Coder coder : {ptz::Coder::axial, ptz::Coder::radial}) check_round_trip(pts.xyz, coder);
+  }
+}

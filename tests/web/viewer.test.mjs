@@ -1,0 +1,276 @@
+// Browser tests: viewer, PTZLoader and the speed page in headless Chromium (SwiftShader WebGL).
+// Needs: web/lib/ptz_decoder.{js,wasm} (sh wasm/build.sh) and models/out (sh models/build.sh).
+import { test, before, after } from 'node:test';
+import assert from 'node:assert/strict';
+import fs from 'node:fs';
+import path from 'node:path';
+import { serve } from '../../tools/serve.mjs';
+import { launch, newPage, settle } from '../../tools/browser.mjs';
+import { ROOT, WASM_BIN, findPoints, hasNative, nativeInfo, readIndex } from '../../tools/ptz-node.mjs';
+
+const ARTIFACTS = path.join(ROOT, 'test-artifacts');
+const DEFAULT_MODEL = 'bunny-scan00';
+let server, browser, base, index;
+
+before(async () => {
+  index = readIndex();   // throws when the models were not built: no silent skip
+  assert.ok(fs.existsSync(WASM_BIN), 'web/lib/ptz_decoder.wasm missing: run sh wasm/build.sh');
+  fs.mkdirSync(ARTIFACTS, { recursive: true });
+  server = await serve(ROOT, 0);
+  base = server.url;
+  browser = await launch();
+});
+after(async () => {
+  await browser?.close();
+  server?.close();
+});
+
+const model = (name) => {
+  const m = index.models.find((x) => x.name === name);
+  assert.ok(m, `${name} is not in models/out/index.json`);
+  return m;
+};
+
+test('viewer decodes the default model in a worker and draws it', { timeout: 60000 }, async () => {
+  const m = model(DEFAULT_MODEL);
+  if (hasNative()) assert.equal(findPoints(nativeInfo(path.join(ROOT, 'models/out', m.file))), m.points);
+  const page = await newPage(browser);
+  try {
+    await page.goto(`${base}web/index.html?test`);
+    assert.equal(await settle(page), 'done', JSON.stringify(await page.evaluate(() => window.__ptz)));
+    const r = await page.evaluate(() => ({ ...window.__ptz }));
+    assert.equal(r.points, m.points);
+    assert.equal(r.bytes, m.bytes);
+    assert.ok(Math.abs(r.bpp - (m.bytes * 8) / m.points) < 1e-9);
+    assert.ok(r.decodeMs > 0 && r.decodeMs < 10000, `decodeMs ${r.decodeMs}`);
+    assert.match(r.glRenderer, /SwiftShader/);
+    assert.ok(r.litPixels > 0.03 * r.totalPixels, `only ${r.litPixels} of ${r.totalPixels} pixels lit`);
+    assert.ok(r.litPixels < 0.9 * r.totalPixels, `${r.litPixels} of ${r.totalPixels} pixels lit: a blob?`);
+    assert.match(await page.locator('#s-points').textContent(), new RegExp(m.points.toLocaleString('en-US')));
+    assert.equal(await page.locator('#error').isVisible(), false);
+    await page.screenshot({ path: path.join(ARTIFACTS, `viewer-${DEFAULT_MODEL}.png`) });
+
+    // The point-size slider and orbiting redraw the view.
+    await page.locator('#size').fill('-2');   // splats 4x smaller: gaps between them
+    const smaller = await page.evaluate(() => window.__ptzLitPixels().litPixels);
+    assert.ok(smaller < r.litPixels * 0.9, `slider: ${r.litPixels} -> ${smaller} lit pixels`);
+    await page.locator('#size').fill('0');
+    const before = await page.evaluate(() => window.__ptzLitPixels().litPixels);
+    await page.mouse.move(400, 300);
+    await page.mouse.down();
+    await page.mouse.move(600, 320, { steps: 5 });
+    await page.mouse.up();
+    const after = await page.evaluate(() => window.__ptzLitPixels().litPixels);
+    assert.notEqual(after, before, 'orbiting changed nothing');
+    assert.deepEqual(page.problems, []);
+  } finally {
+    await page.close();
+  }
+});
+
+test('viewer loads every model with the right point count', { timeout: 180000 }, async () => {
+  const page = await newPage(browser);
+  try {
+    await page.goto(`${base}web/index.html?test`);
+    await settle(page);
+    for (const m of index.models) {
+      const r = await page.evaluate((url) => window.__ptzLoad(url).then((s) => ({ ...s })), `../models/out/${m.file}`);
+      assert.equal(r.state, 'done', `${m.name}: ${r.error}`);
+      assert.equal(r.points, m.points, m.name);
+      // Not blank (degenerate models such as synth-line cover few pixels, so the bar is low here).
+      assert.ok(r.litPixels > 200, `${m.name}: only ${r.litPixels} pixels lit`);
+      await page.screenshot({ path: path.join(ARTIFACTS, `viewer-${m.name}.png`) });
+    }
+    assert.deepEqual(page.problems, []);
+  } finally {
+    await page.close();
+  }
+});
+
+test('viewer shows errors for corrupt and missing files, then loads a good file', { timeout: 60000 }, async () => {
+  const good = fs.readFileSync(path.join(ROOT, 'models/out', model(DEFAULT_MODEL).file));
+  const corrupt = Buffer.from(good);
+  for (let i = Math.floor(corrupt.length / 3); i < corrupt.length; i += 97) corrupt[i] ^= 0x5a;
+  const page = await newPage(browser);
+  const fake = (pathname, body) => page.route((url) => url.pathname === pathname,
+    (route) => route.fulfill({ body, contentType: 'application/octet-stream' }));
+  await fake('/test/corrupt.ptz', corrupt);
+  await fake('/test/truncated.ptz', good.subarray(0, good.length >> 1));
+  await fake('/test/garbage.ptz', Buffer.from('this is not a point cloud'));
+  try {
+    await page.goto(`${base}web/index.html?test&src=/test/corrupt.ptz`);
+    assert.equal(await settle(page), 'error');
+    let r = await page.evaluate(() => ({ ...window.__ptz }));
+    assert.equal(r.state, 'error');
+    assert.match(r.error, /^THREE\.PTZLoader: ./);
+    assert.ok(await page.locator('#error').isVisible(), 'the error banner is visible');
+    assert.equal(await page.locator('#error').textContent(), r.error);
+    await page.screenshot({ path: path.join(ARTIFACTS, 'viewer-error.png') });
+
+    for (const url of ['/test/truncated.ptz', '/test/garbage.ptz', '/models/out/does-not-exist.ptz']) {
+      r = await page.evaluate((u) => window.__ptzLoad(u).then((s) => ({ ...s })), url);
+      assert.equal(r.state, 'error', url);
+      assert.ok(r.error.length > 10, `${url}: message "${r.error}"`);
+      assert.equal(await page.title(), 'error');
+    }
+    assert.match(r.error, /404/);
+
+    // The worker survived: a good file still decodes and the banner goes away.
+    r = await page.evaluate(() => window.__ptzLoad('../models/out/bunny-scan00.ptz').then((s) => ({ ...s })));
+    assert.equal(r.state, 'done', r.error);
+    assert.equal(r.points, model(DEFAULT_MODEL).points);
+    assert.equal(await page.title(), 'done');
+    assert.equal(await page.locator('#error').isVisible(), false);
+    // The only console errors allowed are the browser's own log line for the 404.
+    assert.deepEqual(page.problems.filter((p) => !/404/.test(p)), []);
+  } finally {
+    await page.close();
+  }
+});
+
+test('viewer loads files from the file input and from drag and drop', { timeout: 60000 }, async () => {
+  const small = [...index.models].sort((a, b) => a.bytes - b.bytes)[0];
+  const other = index.models.find((m) => m.name !== small.name);
+  const page = await newPage(browser);
+  try {
+    await page.goto(`${base}web/index.html?test`);
+    await settle(page);
+    await page.evaluate(() => { document.title = 'loading'; });
+    await page.setInputFiles('#file', path.join(ROOT, 'models/out', other.file));
+    await settle(page);
+    let r = await page.evaluate(() => ({ ...window.__ptz }));
+    assert.equal(r.state, 'done', r.error);
+    assert.equal(r.points, other.points);
+    assert.equal(r.src, other.file);
+
+    const bytes = [...fs.readFileSync(path.join(ROOT, 'models/out', small.file))];
+    const dataTransfer = await page.evaluateHandle(({ bytes, name }) => {
+      const dt = new DataTransfer();
+      dt.items.add(new File([new Uint8Array(bytes)], name));
+      return dt;
+    }, { bytes, name: small.file });
+    await page.evaluate(() => { document.title = 'loading'; });
+    await page.dispatchEvent('body', 'drop', { dataTransfer });
+    await settle(page);
+    r = await page.evaluate(() => ({ ...window.__ptz }));
+    assert.equal(r.state, 'done', r.error);
+    assert.equal(r.points, small.points);
+    assert.equal(r.bytes, small.bytes);
+    assert.deepEqual(page.problems, []);
+  } finally {
+    await page.close();
+  }
+});
+
+test('PTZLoader: loadAsync, parseAsync, worker pool, bounds, errors, dispose', { timeout: 90000 }, async () => {
+  const page = await newPage(browser);
+  try {
+    await page.goto(`${base}web/index.html?test`);
+    await settle(page);
+    const models = index.models.map((m) => ({ name: m.name, url: `/models/out/${m.file}`, points: m.points }));
+    const r = await page.evaluate(async (models) => {
+      const { PTZLoader } = await import('/web/PTZLoader.js');
+      const loader = new PTZLoader().setDecoderPath('/web/lib/').setWorkerLimit(2);
+      const out = { models: [] };
+      // All at once: the pool must spread them over two workers and keep the accounting right.
+      const geometries = await Promise.all(models.map((m) => loader.loadAsync(m.url)));
+      out.workers = loader.workerPool.length;
+      out.taskLoadAfter = loader.taskLoad;
+      geometries.forEach((g, i) => {
+        const p = g.attributes.position.array;
+        const box = g.boundingBox, s = g.boundingSphere;
+        let outside = 0, outsideSphere = 0;
+        for (let k = 0; k < p.length; k += 3) {
+          if (p[k] < box.min.x || p[k] > box.max.x || p[k + 1] < box.min.y || p[k + 1] > box.max.y ||
+              p[k + 2] < box.min.z || p[k + 2] > box.max.z) outside++;
+          const dx = p[k] - s.center.x, dy = p[k + 1] - s.center.y, dz = p[k + 2] - s.center.z;
+          if (dx * dx + dy * dy + dz * dz > s.radius * s.radius * (1 + 1e-6)) outsideSphere++;
+        }
+        // Tight box: computing it from the floats gives (almost) the same one.
+        const exact = g.clone(); exact.computeBoundingBox();
+        const slack = exact.boundingBox.min.distanceTo(box.min) + exact.boundingBox.max.distanceTo(box.max);
+        const ud = g.userData.ptz;
+        out.models.push({
+          name: models[i].name, count: g.attributes.position.count, itemSize: g.attributes.position.itemSize,
+          isFloat32: p instanceof Float32Array, outside, outsideSphere, slack, step: ud.step,
+          ud: { count: ud.count, bits: ud.bits, origin: ud.origin, decodeMs: ud.decodeMs, parts: ud.parts },
+        });
+      });
+
+      const errorOf = (p) => p.then(() => 'resolved', (e) => String(e.message));
+      const garbage = new TextEncoder().encode('definitely not a ptz file').buffer;
+      out.garbage = await errorOf(loader.parseAsync(garbage));
+      out.detached = garbage.byteLength;   // the buffer was transferred to the worker
+      out.again = await errorOf(loader.parseAsync(new ArrayBuffer(0)));
+      out.missing = await errorOf(loader.loadAsync('/models/out/nope.ptz'));
+      out.notBuffer = await errorOf(loader.parseAsync('nope'));
+      // parse() with callbacks, after the errors: the workers still work.
+      const buf = await (await fetch(models[0].url)).arrayBuffer();
+      out.callbackCount = await new Promise((resolve, reject) => loader.parse(buf, (g) => resolve(g.attributes.position.count), reject));
+      // Grid coordinates through the same workers.
+      const qbuf = await (await fetch(models[0].url)).arrayBuffer();
+      const q = await loader.decodeQuantized(qbuf);
+      out.gridLength = q.grid.length; out.gridIsU32 = q.grid instanceof Uint32Array;
+      loader.dispose();
+      out.workersAfterDispose = loader.workerPool.length;
+      return out;
+    }, models);
+
+    assert.equal(r.workers, 2);
+    assert.deepEqual(r.taskLoadAfter, [0, 0]);
+    for (const [i, g] of r.models.entries()) {
+      assert.equal(g.count, models[i].points, g.name);
+      assert.equal(g.ud.count, models[i].points, g.name);
+      assert.equal(g.itemSize, 3);
+      assert.ok(g.isFloat32);
+      assert.equal(g.outside, 0, `${g.name}: points outside boundingBox`);
+      assert.equal(g.outsideSphere, 0, `${g.name}: points outside boundingSphere`);
+      assert.ok(g.slack < 0.01 * g.step + 1e-9, `${g.name}: box slack ${g.slack}`);
+      assert.equal(g.ud.origin.length, 3);
+      assert.ok(g.ud.bits >= 4 && g.ud.bits <= 21);
+    }
+    assert.match(r.garbage, /^THREE\.PTZLoader: ./);
+    assert.equal(r.detached, 0);
+    assert.match(r.again, /^THREE\.PTZLoader: .*(empty|transferred)/);
+    assert.match(r.missing, /^THREE\.PTZLoader: .*404/);
+    assert.match(r.notBuffer, /^THREE\.PTZLoader: .*ArrayBuffer/);
+    assert.equal(r.callbackCount, models[0].points);
+    assert.equal(r.gridLength, models[0].points * 3);
+    assert.ok(r.gridIsU32);
+    assert.equal(r.workersAfterDispose, 0);
+    assert.deepEqual(page.problems.filter((p) => !/404/.test(p)), []);
+  } finally {
+    await page.close();
+  }
+});
+
+test('speed page decodes every model and reports a table', { timeout: 180000 }, async () => {
+  const page = await newPage(browser, { width: 1200, height: 900 });
+  try {
+    await page.goto(`${base}web/speed.html?runs=3&warmup=1`);
+    const title = await settle(page, 150000);
+    const speed = await page.evaluate(() => window.__speed);
+    assert.equal(title, 'done', speed.error);
+    assert.equal(speed.models.length, index.models.length);
+    const pre = JSON.parse(await page.locator('#result').textContent());
+    assert.equal(pre.models.length, index.models.length);
+    for (const [i, m] of speed.models.entries()) {
+      const expected = index.models[i];
+      assert.equal(m.name, expected.name);
+      assert.equal(m.points, expected.points);
+      assert.equal(m.ptz.times.length, 3);
+      assert.ok(m.ptz.medianMs > 0 && m.ptz.mpps > 0, JSON.stringify(m.ptz));
+      if (expected.drc) {
+        assert.ok(m.draco && !m.draco.error, `${m.name}: draco ${m.draco?.error}`);
+        assert.equal(m.draco.points, m.points, `${m.name}: Draco point count`);
+        assert.ok(m.draco.mpps > 0);
+      }
+    }
+    assert.equal(await page.locator('#rows tr').count(), index.models.length);
+    await page.screenshot({ path: path.join(ARTIFACTS, 'speed.png'), fullPage: true });
+    fs.writeFileSync(path.join(ARTIFACTS, 'speed-browser.json'), JSON.stringify(speed, null, 2) + '\n');
+    assert.deepEqual(page.problems, []);
+  } finally {
+    await page.close();
+  }
+});
