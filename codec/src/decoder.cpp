@@ -27,7 +27,10 @@ class ChunkDecoder {
       : chunk_(c), coder_(coder), maxq_((int64_t(1) << bits) - 1), bits_(bits), out_(out), stats_(stats),
         tree_(payload, c.tree_bytes),
         geom_(payload + c.tree_bytes, c.geometry_bytes),
-        dup_(payload + c.tree_bytes + c.geometry_bytes, c.duplicate_bytes) {}
+        has_dups_(c.points != c.unique_points) {
+    // The duplicate stream is empty, and never read, when the chunk has no duplicates.
+    if (has_dups_) dup_ = RangeDecoder(payload + c.tree_bytes + c.geometry_bytes, c.duplicate_bytes);
+  }
 
   Status run() {
     Vec3i root{};
@@ -65,7 +68,7 @@ class ChunkDecoder {
   // Writes the vertex and its copies; false when the stream claims too many points.
   bool emit(Vec3i p) {
     uint32_t extra = 0;
-    if (chunk_.points != chunk_.unique_points) {
+    if (has_dups_) {
       extra = m_.duplicates[ChunkModels::duplicate_context(prev_extra_)].decode(dup_);
       prev_extra_ = extra;
     }
@@ -136,7 +139,9 @@ class ChunkDecoder {
   int bits_;
   std::vector<uint32_t>& out_;
   DecodeStats* stats_;
-  RangeDecoder tree_, geom_, dup_;
+  RangeDecoder tree_, geom_;
+  bool has_dups_;
+  RangeDecoder dup_;  // stays default (never failed) when unused
   ChunkModels m_;
   std::vector<Frame> stack_;
   std::vector<uint8_t> symbols_;

@@ -77,11 +77,9 @@ class RangeEncoder {
 class RangeDecoder {
  public:
   RangeDecoder() = default;
-  // An empty stream is a stream that is never read (the duplicate stream of a
-  // cloud without duplicates); reading it anyway is an overrun.
+  // A valid stream holds at least the 5 bytes read here; a shorter one is an overrun.
   RangeDecoder(const uint8_t* data, size_t size) : p_(data), end_(data + size) {
-    if (size) for (int i = 0; i < 5; ++i) code_ = (code_ << 8) | next();
-    else range_ = 0;
+    for (int i = 0; i < 5; ++i) code_ = (code_ << 8) | next();
   }
 
   // Normalising before (not after) each decision reads exactly the bytes the

@@ -1,0 +1,163 @@
+// The JavaScript surface of the ptz decoder; the only file that includes embind.
+//
+//   decode(bytes)          -> {count, positions: Float32Array view, origin, step, bits, bounds, ...}
+//   decodeQuantized(bytes) -> {count, grid: Uint32Array view of x,y,z grid coordinates, ...}
+//   readHeader(bytes)      -> header fields only
+//   release()              frees the buffers the views alias
+//   version(), heapBytes()
+//
+// `bytes` is a Uint8Array (embind copies it into wasm memory).  Failures come back
+// as {error: message}; nothing here throws.  The returned typed arrays are views of
+// wasm memory: valid until the next call into this module; copy them (slice) first.
+#include <emscripten/bind.h>
+#include <emscripten/heap.h>
+#include <emscripten/val.h>
+
+#include <ptz/ptz.h>
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#ifndef PTZ_WASM_VERSION
+#define PTZ_WASM_VERSION "dev"
+#endif
+
+using emscripten::val;
+
+namespace {
+
+ptz::Cloud g_cloud;               // quantised points of the last decode
+std::vector<float> g_positions;   // float positions of the last decode(), relative to the origin
+
+// wasm32 with memory growth tops out at 2 GiB; leave room for the input copy and the JS side.
+constexpr uint64_t kWasmMaxMemory = uint64_t(1400) << 20;
+
+template <class T>
+void free_vector(std::vector<T>& v) {
+  v.clear();
+  v.shrink_to_fit();
+}
+
+void release() {
+  free_vector(g_cloud.q);
+  free_vector(g_positions);
+  g_cloud.header = {};
+}
+
+val error_object(const std::string& message) {
+  val o = val::object();
+  o.set("error", message.empty() ? std::string("unknown error") : message);
+  return o;
+}
+
+val triple(double x, double y, double z) {
+  val a = val::array();
+  a.call<void>("push", x, y, z);
+  return a;
+}
+
+val header_object(const ptz::Header& h) {
+  val o = val::object();
+  o.set("version", h.version);
+  o.set("count", double(h.points));
+  o.set("uniquePoints", double(h.unique_points));
+  o.set("parts", double(h.parts));
+  o.set("bits", h.bits);
+  o.set("coder", std::string(ptz::coder_name(h.coder)));
+  o.set("origin", triple(h.origin[0], h.origin[1], h.origin[2]));
+  o.set("step", h.step);
+  o.set("maxL", h.max_L);
+  o.set("fileBytes", double(h.file_bytes));
+  o.set("treeBytes", double(h.tree_bytes));
+  o.set("geometryBytes", double(h.geometry_bytes));
+  o.set("duplicateBytes", double(h.duplicate_bytes));
+  return o;
+}
+
+// Decodes into g_cloud and describes the result; on failure returns an {error} object.
+bool decode_into_cloud(const std::string& bytes, val& out, bool for_float) {
+  release();
+  ptz::DecodeLimits limits;
+  // decode() keeps q (12 bytes a point); decode() for floats adds 12 more a point.
+  limits.max_memory = for_float ? kWasmMaxMemory / 2 : kWasmMaxMemory;
+  limits.max_points = limits.max_memory / 12;
+  ptz::DecodeStats stats;
+  const ptz::Status status = ptz::decode(reinterpret_cast<const uint8_t*>(bytes.data()), bytes.size(),
+                                         g_cloud, limits, &stats);
+  if (!status.ok()) {
+    release();
+    out = error_object(status.message);
+    return false;
+  }
+  const ptz::Header& h = g_cloud.header;
+  const size_t n = g_cloud.size();
+  out = header_object(h);
+  out.set("count", double(n));
+
+  // Tight bounds in grid units: one pass over integers, cheaper than three.js's float pass.
+  uint32_t lo[3] = {UINT32_MAX, UINT32_MAX, UINT32_MAX}, hi[3] = {0, 0, 0};
+  const uint32_t* q = g_cloud.q.data();
+  for (size_t i = 0; i < n; ++i, q += 3) {
+    for (int k = 0; k < 3; ++k) {
+      lo[k] = q[k] < lo[k] ? q[k] : lo[k];
+      hi[k] = q[k] > hi[k] ? q[k] : hi[k];
+    }
+  }
+  if (n == 0) lo[0] = lo[1] = lo[2] = 0;
+  val grid_bounds = val::object();
+  grid_bounds.set("min", triple(lo[0], lo[1], lo[2]));
+  grid_bounds.set("max", triple(hi[0], hi[1], hi[2]));
+  out.set("gridBounds", grid_bounds);
+  // Relative world bounds (what the float positions span), origin-relative.
+  val bounds = val::object();
+  const double s = h.step;
+  bounds.set("min", triple(lo[0] * s, lo[1] * s, lo[2] * s));
+  bounds.set("max", triple(hi[0] * s, hi[1] * s, hi[2] * s));
+  out.set("bounds", bounds);
+
+  val predictors = val::array();
+  for (uint64_t c : stats.predictors) predictors.call<void>("push", double(c));
+  out.set("predictors", predictors);  // B, L, R, F
+  return true;
+}
+
+val decode(const std::string& bytes) {
+  val out = val::undefined();
+  if (!decode_into_cloud(bytes, out, true)) return out;
+  const size_t n = g_cloud.size();
+  g_positions.resize(n * 3);
+  ptz::dequantize(g_cloud, g_positions.data(), /*relative=*/true);
+  free_vector(g_cloud.q);  // only the floats are handed out
+  out.set("positions", val(emscripten::typed_memory_view(g_positions.size(), g_positions.data())));
+  return out;
+}
+
+val decodeQuantized(const std::string& bytes) {
+  val out = val::undefined();
+  if (!decode_into_cloud(bytes, out, false)) return out;
+  out.set("grid", val(emscripten::typed_memory_view(g_cloud.q.size(), g_cloud.q.data())));
+  return out;
+}
+
+val readHeader(const std::string& bytes) {
+  ptz::Header h;
+  const ptz::Status status = ptz::read_header(reinterpret_cast<const uint8_t*>(bytes.data()), bytes.size(), h);
+  if (!status.ok()) return error_object(status.message);
+  return header_object(h);
+}
+
+std::string version() { return PTZ_WASM_VERSION; }
+
+double heapBytes() { return double(emscripten_get_heap_size()); }
+
+}  // namespace
+
+EMSCRIPTEN_BINDINGS(ptz) {
+  emscripten::function("decode", &decode);
+  emscripten::function("decodeQuantized", &decodeQuantized);
+  emscripten::function("readHeader", &readHeader);
+  emscripten::function("release", &release);
+  emscripten::function("version", &version);
+  emscripten::function("heapBytes", &heapBytes);
+}

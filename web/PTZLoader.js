@@ -1,0 +1,197 @@
+import { Box3, BufferAttribute, BufferGeometry, FileLoader, Loader, Sphere, Vector3 } from 'three';
+
+/**
+ * A loader for .ptz point clouds, in the style of three's DRACOLoader.
+ *
+ * Decoding runs in a small pool of Web Workers (web/ptz.worker.js, a classic worker that
+ * loads the Emscripten decoder ptz_decoder.js/.wasm).  The result is a BufferGeometry
+ * with a `position` attribute relative to the file's origin (float32 stays precise for
+ * georeferenced scans); `geometry.userData.ptz` holds the origin and the header fields.
+ * Place it in the world with `points.position.fromArray(geometry.userData.ptz.origin)`
+ * when the origin is small enough for float32, or keep it relative.
+ *
+ * ```js
+ * const loader = new PTZLoader().setDecoderPath('lib/');
+ * const geometry = await loader.loadAsync('bunny.ptz');
+ * scene.add(new THREE.Points(geometry, material));
+ * loader.dispose();
+ * ```
+ *
+ * Points come out in the codec's spanning-tree order, not the order they were encoded in.
+ */
+const _taskCache = new WeakMap();
+
+const DEFAULT_DECODER_PATH = new URL('./lib/', import.meta.url).href;
+const DEFAULT_WORKER_URL = new URL('./ptz.worker.js', import.meta.url).href;
+
+class PTZLoader extends Loader {
+  constructor(manager) {
+    super(manager);
+    this.decoderPath = DEFAULT_DECODER_PATH;
+    this.workerURL = DEFAULT_WORKER_URL;
+    this.workerLimit = 4;
+    this.workerPool = [];
+    this.workerNextTaskID = 1;
+  }
+
+  /** Folder (URL) holding ptz_decoder.js and ptz_decoder.wasm. Resolved against the page. */
+  setDecoderPath(path) {
+    this.decoderPath = new URL(path.endsWith('/') ? path : path + '/', globalThis.location?.href).href;
+    for (const worker of this.workerPool) worker.postMessage({ type: 'init', decoderPath: this.decoderPath });
+    return this;
+  }
+
+  /** URL of ptz.worker.js, if it is not served next to this module. */
+  setWorkerURL(url) {
+    this.workerURL = new URL(url, globalThis.location?.href).href;
+    return this;
+  }
+
+  setWorkerLimit(workerLimit) {
+    this.workerLimit = Math.max(1, workerLimit | 0);
+    return this;
+  }
+
+  load(url, onLoad, onProgress, onError = (e) => console.error(e)) {
+    const loader = new FileLoader(this.manager);
+    loader.setPath(this.path);
+    loader.setResponseType('arraybuffer');
+    loader.setRequestHeader(this.requestHeader);
+    loader.setWithCredentials(this.withCredentials);
+    loader.load(url, (buffer) => this.parse(buffer, onLoad, onError), onProgress, (e) => {
+      const error = e instanceof Error ? e : new Error(String(e));
+      error.message = `THREE.PTZLoader: ${error.message}`;
+      onError(error);
+    });
+  }
+
+  // loadAsync() comes from Loader and wraps load().
+
+  /**
+   * Decodes a .ptz file. The ArrayBuffer is transferred to a worker (it is detached
+   * afterwards); pass `buffer.slice(0)` to keep a copy.
+   */
+  parse(buffer, onLoad, onError = (e) => console.error(e)) {
+    this.decodeGeometry(buffer).then(onLoad).catch(onError);
+  }
+
+  parseAsync(buffer) {
+    return this.decodeGeometry(buffer);
+  }
+
+  /** Decodes to the integer grid coordinates instead: resolves to {grid: Uint32Array, info}. */
+  decodeQuantized(buffer) {
+    return this._runTask(buffer, { quantized: true }).then((m) => ({ grid: m.grid, info: m.info }));
+  }
+
+  decodeGeometry(buffer) {
+    if (!(buffer instanceof ArrayBuffer)) {
+      return Promise.reject(new Error('THREE.PTZLoader: parse() expects an ArrayBuffer'));
+    }
+    // A buffer can be transferred only once: decoding it again returns the same task.
+    if (_taskCache.has(buffer)) return _taskCache.get(buffer);
+    const pending = this._runTask(buffer, {}).then((message) => this._createGeometry(message));
+    _taskCache.set(buffer, pending);
+    return pending;
+  }
+
+  _runTask(buffer, options) {
+    if (buffer.byteLength === 0) {
+      return Promise.reject(new Error('THREE.PTZLoader: empty or already transferred buffer'));
+    }
+    const taskID = this.workerNextTaskID++;
+    const taskCost = buffer.byteLength;
+    let worker;
+    const pending = this._getWorker(taskID, taskCost).then((w) => {
+      worker = w;
+      return new Promise((resolve, reject) => {
+        worker._callbacks[taskID] = { resolve, reject };
+        worker.postMessage({ type: 'decode', id: taskID, buffer, ...options }, [buffer]);
+      });
+    });
+    pending.catch(() => true).then(() => {
+      if (worker) this._releaseTask(worker, taskID);
+    });
+    return pending;
+  }
+
+  _createGeometry({ positions, info, decodeMs, copyMs }) {
+    const geometry = new BufferGeometry();
+    geometry.setAttribute('position', new BufferAttribute(positions, 3));
+
+    // Bounds come from the decoder's integer min/max, so no pass over the floats here.
+    // The sphere around the box is conservative (not minimal), which culling and framing tolerate.
+    const pad = info.step * 1e-3;
+    const box = new Box3(
+      new Vector3().fromArray(info.bounds.min).subScalar(pad),
+      new Vector3().fromArray(info.bounds.max).addScalar(pad));
+    geometry.boundingBox = box;
+    geometry.boundingSphere = box.isEmpty() || info.count === 0
+      ? new Sphere(new Vector3(), 0)
+      : box.getBoundingSphere(new Sphere());
+
+    geometry.userData.ptz = { ...info, decodeMs, copyMs };
+    return geometry;
+  }
+
+  _getWorker(taskID, taskCost) {
+    if (this.workerPool.length < this.workerLimit) {
+      const worker = new Worker(this.workerURL);   // classic worker: importScripts is available
+      worker._callbacks = {};
+      worker._taskCosts = {};
+      worker._taskLoad = 0;
+      worker.postMessage({ type: 'init', decoderPath: this.decoderPath });
+      worker.onmessage = (e) => {
+        const message = e.data;
+        const callback = worker._callbacks[message.id];
+        if (!callback) return;
+        if (message.type === 'error') callback.reject(new Error(`THREE.PTZLoader: ${message.message}`));
+        else callback.resolve(message);
+      };
+      worker.onerror = (e) => {
+        // The worker script itself failed (404, syntax error): fail its tasks, drop it from the pool.
+        e.preventDefault?.();
+        const error = new Error(`THREE.PTZLoader: worker failed (${e.message || 'cannot load ' + this.workerURL})`);
+        for (const id in worker._callbacks) worker._callbacks[id].reject(error);
+        worker._callbacks = {};
+        const i = this.workerPool.indexOf(worker);
+        if (i >= 0) this.workerPool.splice(i, 1);
+        worker.terminate();
+      };
+      worker.onmessageerror = () => {
+        for (const id in worker._callbacks) worker._callbacks[id].reject(new Error('THREE.PTZLoader: message could not be read'));
+        worker._callbacks = {};
+      };
+      this.workerPool.push(worker);
+    } else {
+      this.workerPool.sort((a, b) => (a._taskLoad > b._taskLoad ? -1 : 1));
+    }
+    const worker = this.workerPool[this.workerPool.length - 1];
+    worker._taskCosts[taskID] = taskCost;
+    worker._taskLoad += taskCost;
+    return Promise.resolve(worker);
+  }
+
+  _releaseTask(worker, taskID) {
+    worker._taskLoad -= worker._taskCosts[taskID] || 0;
+    delete worker._callbacks[taskID];
+    delete worker._taskCosts[taskID];
+  }
+
+  /** Pending tasks per worker (for tests and debugging). */
+  get taskLoad() {
+    return this.workerPool.map((w) => w._taskLoad);
+  }
+
+  dispose() {
+    for (const worker of this.workerPool) {
+      const error = new Error('THREE.PTZLoader: disposed');
+      for (const id in worker._callbacks) worker._callbacks[id].reject(error);
+      worker.terminate();
+    }
+    this.workerPool.length = 0;
+    return this;
+  }
+}
+
+export { PTZLoader };

@@ -1,0 +1,106 @@
+/* ptz decoder worker (classic worker: importScripts works here and in every browser).
+ *
+ * Messages in:
+ *   {type: 'init', decoderPath}            folder (absolute URL) holding ptz_decoder.js + .wasm
+ *   {type: 'decode', id, buffer, quantized} buffer: ArrayBuffer of a .ptz file (transferred)
+ *   {type: 'bench', id, buffer, runs, warmup}  decode `warmup + runs` times, report per-run ms
+ * Messages out (every request gets exactly one answer, the worker never dies on bad input):
+ *   {type: 'decode', id, positions | grid, info, decodeMs, copyMs}  arrays transferred
+ *   {type: 'bench', id, times, count, info}
+ *   {type: 'error', id, message}
+ */
+'use strict';
+
+let decoderPath = null;
+let modulePending = null;
+
+function getModule() {
+  if (modulePending) return modulePending;
+  modulePending = new Promise((resolve, reject) => {
+    if (!decoderPath) throw new Error('worker not initialised (no decoder path)');
+    const glue = new URL('ptz_decoder.js', decoderPath).href;
+    if (typeof self.PTZModule !== 'function') {
+      try {
+        importScripts(glue);
+      } catch (e) {
+        throw new Error(`cannot load the decoder script ${glue}: ${e && e.message || e}`);
+      }
+    }
+    // The classic glue would look for the .wasm next to this worker script; point it at its own folder.
+    self.PTZModule({
+      locateFile: (file) => new URL(file, decoderPath).href,
+      print: () => {},
+      printErr: (text) => console.warn('ptz decoder:', text),
+    }).then(resolve, (e) => reject(new Error(`cannot instantiate the decoder: ${e && e.message || e}`)));
+  });
+  // A failed start (404, offline, ...) is retried by the next request instead of poisoning the worker.
+  modulePending.catch(() => { modulePending = null; });
+  return modulePending;
+}
+
+function infoOf(result) {
+  const info = {};
+  for (const key in result) {
+    if (key !== 'positions' && key !== 'grid') info[key] = result[key];
+  }
+  return info;
+}
+
+function decodeOnce(m, bytes, quantized) {
+  const t0 = performance.now();
+  const result = quantized ? m.decodeQuantized(bytes) : m.decode(bytes);
+  const t1 = performance.now();
+  if (result.error !== undefined) {
+    m.release();
+    throw new Error(result.error);
+  }
+  // The typed array is a view of wasm memory: copy it out, then free the wasm side.
+  const array = (quantized ? result.grid : result.positions).slice();
+  m.release();
+  const t2 = performance.now();
+  return { array, info: infoOf(result), decodeMs: t1 - t0, copyMs: t2 - t1 };
+}
+
+async function handle(message) {
+  const m = await getModule();
+  const bytes = new Uint8Array(message.buffer);
+  try {
+    if (message.type === 'decode') {
+      const r = decodeOnce(m, bytes, !!message.quantized);
+      const reply = { type: 'decode', id: message.id, info: r.info, decodeMs: r.decodeMs, copyMs: r.copyMs };
+      reply[message.quantized ? 'grid' : 'positions'] = r.array;
+      self.postMessage(reply, [r.array.buffer]);
+    } else if (message.type === 'bench') {
+      const warmup = Math.max(0, message.warmup | 0), runs = Math.max(1, message.runs | 0);
+      const times = [];
+      let last = null;
+      for (let i = 0; i < warmup + runs; i++) {
+        const t0 = performance.now();
+        last = decodeOnce(m, bytes, false);   // decode + copy out + release, as a real load does
+        if (i >= warmup) times.push(performance.now() - t0);
+      }
+      self.postMessage({ type: 'bench', id: message.id, times, count: last.info.count, info: last.info });
+    } else {
+      throw new Error(`unknown message type '${message.type}'`);
+    }
+  } catch (e) {
+    // An exception escaping the module (abort, out of memory) leaves it unusable: start afresh next time.
+    if (!(e instanceof Error) || e instanceof WebAssembly.RuntimeError || /abort/i.test(e.message)) {
+      modulePending = null;
+      throw new Error(`decoder aborted: ${e && e.message || e}`);
+    }
+    throw e;
+  }
+}
+
+self.onmessage = (event) => {
+  const message = event.data || {};
+  if (message.type === 'init') {
+    if (message.decoderPath !== decoderPath) modulePending = null;
+    decoderPath = message.decoderPath;
+    return;
+  }
+  handle(message).catch((e) => {
+    self.postMessage({ type: 'error', id: message.id, message: String(e && e.message || e) });
+  });
+};

@@ -1,0 +1,270 @@
+// ptz viewer: fetch or drop a .ptz file, decode it in a worker (PTZLoader), draw round splats.
+//
+// URL parameters: ?src=URL (default: the demo bunny scan), ?size=F (point size factor),
+// ?up=auto|x|y|z (height axis for the colormap and the orbit), ?test (add litPixels to __ptz).
+// For tests: window.__ptz holds the state of the last load, document.title is
+// 'loading' | 'done' | 'error', and window.__ptzLoad(url) loads another file.
+import * as THREE from 'three';
+import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
+import { PTZLoader } from './PTZLoader.js';
+
+const DEFAULT_SRC = '../models/out/bunny-scan00.ptz';
+const BACKGROUND = new THREE.Color(0x101418);
+
+const params = new URLSearchParams(location.search);
+const $ = (id) => document.getElementById(id);
+const canvas = $('view');
+
+const renderer = new THREE.WebGLRenderer({ canvas, antialias: false, preserveDrawingBuffer: true });
+renderer.setPixelRatio(Math.min(window.devicePixelRatio || 1, 2));
+renderer.setClearColor(BACKGROUND, 1);
+const scene = new THREE.Scene();
+const camera = new THREE.PerspectiveCamera(45, 1, 0.01, 1000);
+const controls = new OrbitControls(camera, canvas);
+controls.addEventListener('change', render);
+
+const loader = new PTZLoader().setWorkerLimit(1);   // one file at a time: one worker is enough
+
+// Round splats with a world-space diameter, attenuated by perspective, coloured by height.
+const material = new THREE.ShaderMaterial({
+  uniforms: {
+    pointSize: { value: 1 },        // world units
+    pixelScale: { value: 1 },       // drawing-buffer pixels per world unit at distance 1
+    upAxis: { value: new THREE.Vector3(0, 1, 0) },
+    heightRange: { value: new THREE.Vector2(0, 1) },
+  },
+  vertexShader: /* glsl */ `
+    uniform float pointSize;
+    uniform float pixelScale;
+    uniform vec3 upAxis;
+    uniform vec2 heightRange;
+    varying vec3 vColor;
+
+    // Turbo colormap, polynomial fit (Mikhailov 2019).
+    vec3 turbo(float x) {
+      const vec4 kR4 = vec4(0.13572138, 4.61539260, -42.66032258, 132.13108234);
+      const vec4 kG4 = vec4(0.09140261, 2.19418839, 4.84296658, -14.18503333);
+      const vec4 kB4 = vec4(0.10667330, 12.64194608, -60.58204836, 110.36276771);
+      const vec2 kR2 = vec2(-152.94239396, 59.28637943);
+      const vec2 kG2 = vec2(4.27729857, 2.82956604);
+      const vec2 kB2 = vec2(-89.90310912, 27.34824973);
+      x = clamp(x, 0.0, 1.0);
+      vec4 v4 = vec4(1.0, x, x * x, x * x * x);
+      vec2 v2 = v4.zw * v4.z;
+      return vec3(dot(v4, kR4) + dot(v2, kR2), dot(v4, kG4) + dot(v2, kG2), dot(v4, kB4) + dot(v2, kB2));
+    }
+
+    void main() {
+      vec4 mvPosition = modelViewMatrix * vec4(position, 1.0);
+      gl_Position = projectionMatrix * mvPosition;
+      gl_PointSize = clamp(pointSize * pixelScale / max(-mvPosition.z, 1e-6), 1.0, 96.0);
+      float h = (dot(position, upAxis) - heightRange.x) / max(heightRange.y - heightRange.x, 1e-30);
+      vColor = turbo(0.05 + 0.9 * h);
+    }`,
+  fragmentShader: /* glsl */ `
+    varying vec3 vColor;
+    void main() {
+      vec2 c = gl_PointCoord * 2.0 - 1.0;
+      float r2 = dot(c, c);
+      if (r2 > 1.0) discard;
+      // Shade the splat as a small sphere lit from the upper left.
+      vec3 n = vec3(c.x, -c.y, sqrt(1.0 - r2));
+      float diffuse = max(dot(n, normalize(vec3(-0.45, 0.55, 0.7))), 0.0);
+      gl_FragColor = vec4(vColor * (0.3 + 0.8 * diffuse), 1.0);
+    }`,
+});
+
+let points = null;
+let baseSize = 1;
+let generation = 0;
+const state = { state: 'idle' };
+window.__ptz = state;
+
+function render() {
+  renderer.render(scene, camera);
+}
+
+function resize() {
+  const w = canvas.clientWidth || window.innerWidth, h = canvas.clientHeight || window.innerHeight;
+  renderer.setSize(w, h, false);
+  camera.aspect = w / h;
+  camera.updateProjectionMatrix();
+  const fov = THREE.MathUtils.degToRad(camera.fov);
+  material.uniforms.pixelScale.value = renderer.getDrawingBufferSize(new THREE.Vector2()).y / (2 * Math.tan(fov / 2));
+  render();
+}
+window.addEventListener('resize', resize);
+
+function sizeFactor() {
+  return 2 ** Number($('size').value);
+}
+
+function applyPointSize() {
+  material.uniforms.pointSize.value = baseSize * sizeFactor();
+  render();
+}
+$('size').addEventListener('input', applyPointSize);
+if (params.has('size')) $('size').value = String(Math.log2(Math.max(Number(params.get('size')) || 1, 1e-3)));
+
+function chooseUp(box, origin) {
+  const mode = $('up').value;
+  if (mode !== 'auto') return mode;
+  const d = box.getSize(new THREE.Vector3());
+  // Georeferenced (UTM, ECEF: large origin) or flat and wide (terrain, a floor): z is up.
+  // Otherwise scans are mostly y-up (the Stanford convention).
+  const georeferenced = Math.max(...origin.map(Math.abs)) > 1e5;
+  return georeferenced || d.z < 0.25 * Math.min(d.x, d.y) ? 'z' : 'y';
+}
+if (['auto', 'x', 'y', 'z'].includes(params.get('up'))) $('up').value = params.get('up');
+$('up').addEventListener('change', () => { if (points) frame(points.geometry); });
+
+function frame(geometry) {
+  const box = geometry.boundingBox, sphere = geometry.boundingSphere;
+  const up = chooseUp(box, geometry.userData.ptz.origin);
+  const upVec = new THREE.Vector3(up === 'x' ? 1 : 0, up === 'y' ? 1 : 0, up === 'z' ? 1 : 0);
+  material.uniforms.upAxis.value.copy(upVec);
+  material.uniforms.heightRange.value.set(box.min.dot(upVec), box.max.dot(upVec));
+
+  // Splat diameter from the mean spacing of N points on a surface about as large as the box's faces.
+  const d = box.getSize(new THREE.Vector3());
+  const area = Math.max(d.x * d.y + d.y * d.z + d.z * d.x, 1e-30);
+  const n = Math.max(geometry.attributes.position.count, 1);
+  // Points on a line (zero area) fall back to their spacing along the diagonal.
+  baseSize = 1.3 * Math.max(Math.sqrt(area / n), d.length() / n);
+  material.uniforms.pointSize.value = baseSize * sizeFactor();
+
+  const radius = Math.max(sphere.radius, 1e-9);
+  const dist = radius / Math.sin(THREE.MathUtils.degToRad(camera.fov) / 2) * 1.05;
+  const front = up === 'z' ? new THREE.Vector3(0, -1, 0) : new THREE.Vector3(0, 0, 1);
+  const elevation = up === 'z' ? 0.6 : 0.35;   // look down on terrain a little more
+  const dir = front.clone().multiplyScalar(Math.cos(elevation)).addScaledVector(upVec, Math.sin(elevation)).normalize();
+  camera.up.copy(upVec);
+  camera.near = radius / 100;
+  camera.far = dist + radius * 60;   // beyond controls.maxDistance
+  camera.position.copy(sphere.center).addScaledVector(dir, dist);
+  camera.updateProjectionMatrix();
+  controls.target.copy(sphere.center);
+  controls.minDistance = radius * 0.01;
+  controls.maxDistance = radius * 50;
+  controls.update();
+  render();
+}
+
+// Counts pixels that are not background (in the same task as render, as the recipe advises).
+function countLitPixels() {
+  render();
+  const gl = renderer.getContext();
+  const w = gl.drawingBufferWidth, h = gl.drawingBufferHeight;
+  const px = new Uint8Array(w * h * 4);
+  gl.readPixels(0, 0, w, h, gl.RGBA, gl.UNSIGNED_BYTE, px);
+  const hex = BACKGROUND.getHex();   // sRGB, as stored in the drawing buffer
+  const br = hex >> 16, bg = (hex >> 8) & 255, bb = hex & 255;
+  let lit = 0;
+  for (let i = 0; i < px.length; i += 4) {
+    if (Math.abs(px[i] - br) + Math.abs(px[i + 1] - bg) + Math.abs(px[i + 2] - bb) > 24) lit++;
+  }
+  return { litPixels: lit, totalPixels: w * h };
+}
+window.__ptzLitPixels = countLitPixels;
+
+function fmtBytes(b) {
+  return b >= 1 << 20 ? `${(b / (1 << 20)).toFixed(2)} MiB` : b >= 1024 ? `${(b / 1024).toFixed(1)} KiB` : `${b} B`;
+}
+
+function showStats(s) {
+  $('s-points').textContent = s.points?.toLocaleString('en-US') ?? '–';
+  $('s-bytes').textContent = s.bytes !== undefined ? `${fmtBytes(s.bytes)} (${s.bytes.toLocaleString('en-US')} B)` : '–';
+  $('s-bpp').textContent = s.bpp !== undefined ? s.bpp.toFixed(2) : '–';
+  $('s-bits').textContent = s.bits !== undefined ? `${s.bits} bits, step ${s.step.toPrecision(3)}` : '–';
+  $('s-download').textContent = s.downloadMs !== undefined ? `${s.downloadMs.toFixed(1)} ms` : '–';
+  $('s-decode').textContent = s.decodeMs !== undefined ? `${s.decodeMs.toFixed(1)} ms` : '–';
+  $('s-speed').textContent = s.mpps !== undefined ? `${s.mpps.toFixed(1)} M points/s` : '–';
+}
+
+function showError(message) {
+  const el = $('error');
+  el.textContent = message;
+  el.classList.toggle('shown', !!message);
+  document.body.classList.toggle('has-error', !!message);
+}
+
+function setState(next) {
+  for (const k of Object.keys(state)) delete state[k];
+  Object.assign(state, next);
+  document.title = next.state;
+}
+
+/** Decodes and shows a file. `source` is a URL string or a File/Blob. Resolves to window.__ptz. */
+async function load(source) {
+  const gen = ++generation;
+  const name = typeof source === 'string' ? source : source.name || 'file';
+  setState({ state: 'loading', src: name });
+  showError('');
+  $('name').textContent = name.split('/').pop();
+  try {
+    const t0 = performance.now();
+    let buffer;
+    if (typeof source === 'string') {
+      const response = await fetch(source);
+      if (!response.ok) throw new Error(`HTTP ${response.status} ${response.statusText} for ${source}`);
+      buffer = await response.arrayBuffer();
+    } else {
+      buffer = await source.arrayBuffer();
+    }
+    const downloadMs = performance.now() - t0;
+    const bytes = buffer.byteLength;
+
+    const t1 = performance.now();
+    const geometry = await loader.parseAsync(buffer);
+    const totalDecodeMs = performance.now() - t1;
+    if (gen !== generation) { geometry.dispose(); return state; }   // a newer load won
+
+    if (points) { scene.remove(points); points.geometry.dispose(); }
+    points = new THREE.Points(geometry, material);
+    scene.add(points);
+    frame(geometry);
+
+    const info = geometry.userData.ptz;
+    const count = geometry.attributes.position.count;
+    const result = {
+      state: 'done', src: name, points: count, bytes, bpp: count ? (bytes * 8) / count : 0,
+      bits: info.bits, step: info.step, origin: info.origin, parts: info.parts, uniquePoints: info.uniquePoints,
+      downloadMs, decodeMs: info.decodeMs, copyMs: info.copyMs, roundTripMs: totalDecodeMs,
+      mpps: info.decodeMs > 0 ? count / info.decodeMs / 1000 : undefined,
+      glRenderer: glRendererName(),
+      // Reading the pixels back stalls the GPU: only for tests (?test) or on demand (__ptzLitPixels()).
+      ...(params.has('test') ? countLitPixels() : {}),
+    };
+    showStats(result);
+    setState(result);
+  } catch (e) {
+    if (gen !== generation) return state;
+    const message = String(e && e.message || e);
+    console.warn('ptz viewer:', message);   // a warning, not an error: bad input is an expected outcome
+    showError(message);
+    showStats({});
+    setState({ state: 'error', src: name, error: message });
+  }
+  return state;
+}
+window.__ptzLoad = load;
+
+function glRendererName() {
+  const gl = renderer.getContext();
+  const ext = gl.getExtension('WEBGL_debug_renderer_info');
+  return ext ? gl.getParameter(ext.UNMASKED_RENDERER_WEBGL) : gl.getParameter(gl.RENDERER);
+}
+
+// File input and drag and drop.
+$('file').addEventListener('change', (e) => { if (e.target.files[0]) load(e.target.files[0]); });
+window.addEventListener('dragover', (e) => { e.preventDefault(); document.body.classList.add('dragging'); });
+window.addEventListener('dragleave', (e) => { if (!e.relatedTarget) document.body.classList.remove('dragging'); });
+window.addEventListener('drop', (e) => {
+  e.preventDefault();
+  document.body.classList.remove('dragging');
+  const file = e.dataTransfer?.files?.[0];
+  if (file) load(file);
+});
+
+resize();
+load(params.get('src') || DEFAULT_SRC);
