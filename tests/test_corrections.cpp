@@ -21,15 +21,14 @@ TEST_CASE("radial: rounded length is exact", "[corrections]") {
 }
 
 TEST_CASE("radial: each shell lists exactly the vectors of its rounded length, sorted", "[corrections]") {
-  ShellTable table;
   size_t total = 0;
   for (uint32_t r = 0; r <= 12; ++r) {
-    const auto& s = table.shell(r);
+    const auto& s = shells::shell(r);
     std::set<std::tuple<int, int, int>> seen;
     for (size_t i = 0; i < s.size(); ++i) {
       Vec3i v{s[i].x, s[i].y, s[i].z};
       REQUIRE(rounded_length(v) == r);
-      REQUIRE(table.index_of(v, r) == i);
+      REQUIRE(shells::index_of(v, r) == i);
       seen.insert({v.x, v.y, v.z});
       if (i) REQUIRE(std::make_tuple(s[i - 1].x, s[i - 1].y, s[i - 1].z) < std::make_tuple(v.x, v.y, v.z));
     }
@@ -41,30 +40,35 @@ TEST_CASE("radial: each shell lists exactly the vectors of its rounded length, s
     for (int y = -13; y <= 13; ++y)
       for (int z = -13; z <= 13; ++z) brute += rounded_length({x, y, z}) <= 12;
   CHECK(total == brute);
-  CHECK(table.shell(kRadialMaxShell).size() < kMaxUniform);
+  CHECK(shells::shell(kRadialMaxShell).size() < kMaxUniform);
 }
 
 TEST_CASE("corrections: axial and radial round-trip short and long corrections", "[corrections]") {
   std::mt19937 rng(4);
-  std::vector<std::pair<Predictor, Vec3i>> cs;
+  std::vector<std::pair<CorrectionContext, Vec3i>> cs;
+  std::uniform_real_distribution<double> unit(-1, 1);
   for (int i = 0; i < 20000; ++i) {
     int range = i % 10 == 0 ? 5000 : (i % 3 == 0 ? 70 : 6);  // beyond the radial table too
     std::uniform_int_distribution<int> c(-range, range);
-    cs.push_back({Predictor(i % 4), Vec3i{c(rng), c(rng), c(rng)}});
+    CorrectionContext ctx{Predictor(i % 4), Vec3d{unit(rng), unit(rng), unit(rng)}, Vec3i{c(rng), c(rng), c(rng)},
+                          uint8_t(i % kMagnitudeClasses)};
+    cs.push_back({ctx, Vec3i{c(rng), c(rng), c(rng)}});
   }
-  cs.push_back({kBase, Vec3i{(1 << 22), -(1 << 22), 0}});
-  for (int radial = 0; radial < 2; ++radial) {
+  cs.push_back({CorrectionContext{}, Vec3i{(1 << 22), -(1 << 22), 0}});
+  for (int mode = 0; mode < 4; ++mode) {
+    const bool radial = mode & 1;
+    const ContextSet set = mode & 2 ? ContextSet::rich : ContextSet::simple;
     std::vector<uint8_t> buf;
     {
       RangeEncoder enc(buf);
-      AxialCoder ax;
-      RadialCoder rad;
+      AxialCoder ax(set);
+      RadialCoder rad(set);
       for (auto& [p, c] : cs) radial ? rad.encode(enc, p, c) : ax.encode(enc, p, c);
       enc.finish();
     }
     RangeDecoder dec(buf.data(), buf.size());
-    AxialCoder ax;
-    RadialCoder rad;
+    AxialCoder ax(set);
+    RadialCoder rad(set);
     for (auto& [p, c] : cs) REQUIRE((radial ? rad.decode(dec, p) : ax.decode(dec, p)) == c);
     CHECK_FALSE(dec.failed());
   }

@@ -2,12 +2,14 @@
 // decoder create them fresh for each chunk and update them identically.
 #pragma once
 #include "corrections.h"
+#include "ptz/ptz.h"
 #include "range_coder.h"
 #include "symbol_stream.h"
 
 namespace ptz {
 
 struct ChunkModels {
+  explicit ChunkModels(ContextSet c) : axial(c), radial(c) {}
   SymbolCoder symbols;          // tree stream
   AxialCoder axial;             // geometry stream, axial coder
   RadialCoder radial;           // geometry stream, radial coder

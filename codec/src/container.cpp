@@ -20,7 +20,7 @@ void write_container(const Header& h, uint16_t flags, const std::vector<ChunkEnt
   w.u8(uint8_t(h.bits));
   w.u8(uint8_t(h.coder));
   w.u8(0);  // attribute count: positions only in v1
-  w.u8(0);  // reserved
+  w.u8(uint8_t(h.contexts));
   w.u32(uint32_t(chunks.size()));
   for (double o : h.origin) w.f64(o);
   w.f64(h.step);
@@ -53,7 +53,7 @@ Status read_container(const uint8_t* data, size_t size, FileLayout& L) {
   h.bits = r.u8();
   uint8_t coder = r.u8();
   uint8_t attributes = r.u8();
-  r.u8();
+  uint8_t contexts = r.u8();
   uint32_t nchunks = r.u32();
   for (double& o : h.origin) o = r.f64();
   h.step = r.f64();
@@ -66,6 +66,8 @@ Status read_container(const uint8_t* data, size_t size, FileLayout& L) {
   if (h.bits < kMinBits || h.bits > kMaxBits) return Status::error("corrupt header: bits out of range");
   if (coder > 1) return Status::error("corrupt header: unknown correction coder");
   h.coder = Coder(coder);
+  if (contexts > 1) return Status::error("corrupt header: unknown context set");
+  h.contexts = ContextSet(contexts);
   if (attributes != 0) return Status::error("unsupported: this decoder reads positions only (file has attributes)");
   for (double o : h.origin)
     if (!std::isfinite(o)) return Status::error("corrupt header: origin is not finite");

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <mutex>
 
 namespace ptz {
 namespace {
@@ -22,9 +23,13 @@ uint32_t rounded_length(Vec3i c) {
   return uint32_t(r);
 }
 
-const std::vector<ShellTable::Entry>& ShellTable::shell(uint32_t r) {
-  if (built_[r]) return shells_[r];
-  std::vector<Entry>& out = shells_[r];
+namespace shells {
+namespace {
+std::array<std::vector<Entry>, kRadialMaxShell + 1> g_shells;
+std::array<std::once_flag, kRadialMaxShell + 1> g_built;
+
+void build(uint32_t r) {
+  std::vector<Entry>& out = g_shells[r];
   const int64_t R = r;
   // |c|^2 in [lo, hi] is exactly "rounds to r".
   const int64_t lo = R == 0 ? 0 : R * R - R + 1, hi = R * R + R;
@@ -41,11 +46,15 @@ const std::vector<ShellTable::Entry>& ShellTable::shell(uint32_t r) {
       if (a == 0) out.push_back({int8_t(x), int8_t(y), 0});
       for (int64_t z = std::max<int64_t>(a, 1); z <= b; ++z) out.push_back({int8_t(x), int8_t(y), int8_t(z)});
     }
-  built_[r] = true;
-  return out;
+}
+}  // namespace
+
+const std::vector<Entry>& shell(uint32_t r) {
+  std::call_once(g_built[r], build, r);
+  return g_shells[r];
 }
 
-uint32_t ShellTable::index_of(Vec3i c, uint32_t r) {
+uint32_t index_of(Vec3i c, uint32_t r) {
   const auto& s = shell(r);
   auto less = [](const Entry& e, const Vec3i& v) {
     if (e.x != v.x) return e.x < v.x;
@@ -54,24 +63,75 @@ uint32_t ShellTable::index_of(Vec3i c, uint32_t r) {
   };
   return uint32_t(std::lower_bound(s.begin(), s.end(), c, less) - s.begin());
 }
+}  // namespace shells
 
-void RadialCoder::encode(RangeEncoder& rc, Predictor p, Vec3i c) {
-  uint32_t r = rounded_length(c);
-  length_[p].encode(rc, r);
-  if (r > uint32_t(kRadialMaxShell)) { escape_.encode(rc, p, c); return; }
-  const auto& s = table_.shell(r);
-  rc.encode_uniform(table_.index_of(c, r), uint32_t(s.size()));
+namespace {
+struct AxisFrame { int axis[3]; int32_t sign[3]; };
+
+constexpr AxisFrame kGridAxes{{0, 1, 2}, {1, 1, 1}};
+
+AxisFrame axis_frame(const CorrectionContext& ctx) {
+  const double n[3] = {ctx.normal.x, ctx.normal.y, ctx.normal.z};
+  const int32_t e[3] = {ctx.edge.x, ctx.edge.y, ctx.edge.z};
+  int a0 = 0;
+  for (int i = 1; i < 3; ++i)
+    if (std::fabs(n[i]) > std::fabs(n[a0])) a0 = i;
+  AxisFrame f;
+  f.axis[0] = a0;
+  f.sign[0] = n[a0] < 0 ? -1 : 1;
+  for (int k = 1, i = 0; i < 3; ++i)
+    if (i != a0) { f.axis[k] = i; f.sign[k] = e[i] < 0 ? -1 : 1; ++k; }
+  return f;
 }
 
-Vec3i RadialCoder::decode(RangeDecoder& rc, Predictor p) {
-  uint32_t r = length_[p].decode(rc);
+int32_t& component(Vec3i& v, int i) { return i == 0 ? v.x : i == 1 ? v.y : v.z; }
+uint64_t magnitude(int32_t v) { return v < 0 ? uint64_t(-int64_t(v)) : uint64_t(v); }
+}  // namespace
+
+void AxialCoder::encode(RangeEncoder& rc, const CorrectionContext& ctx, Vec3i c) {
+  const AxisFrame f = rich_ ? axis_frame(ctx) : kGridAxes;
+  uint8_t cls = rich_ ? ctx.parent_class : 0;
+  uint64_t sum = 0;
+  for (int k = 0; k < 3; ++k) {
+    int32_t v = component(c, f.axis[k]) * f.sign[k];
+    model_[ctx.predictor][k][cls].encode(rc, v);
+    sum += magnitude(v);
+    cls = rich_ ? magnitude_class(sum) : 0;
+  }
+}
+
+Vec3i AxialCoder::decode(RangeDecoder& rc, const CorrectionContext& ctx) {
+  const AxisFrame f = rich_ ? axis_frame(ctx) : kGridAxes;
+  uint8_t cls = rich_ ? ctx.parent_class : 0;
+  uint64_t sum = 0;
+  Vec3i c;
+  for (int k = 0; k < 3; ++k) {
+    int32_t v = model_[ctx.predictor][k][cls].decode(rc);
+    if (v == INT32_MIN) { rc.invalid = true; v = 0; }
+    component(c, f.axis[k]) = v * f.sign[k];
+    sum += magnitude(v);
+    cls = rich_ ? magnitude_class(sum) : 0;
+  }
+  return c;
+}
+
+void RadialCoder::encode(RangeEncoder& rc, const CorrectionContext& ctx, Vec3i c) {
+  uint32_t r = rounded_length(c);
+  length_[ctx.predictor][rich_ ? ctx.parent_class : 0].encode(rc, r);
+  if (r > uint32_t(kRadialMaxShell)) { escape_.encode(rc, ctx, c); return; }
+  const auto& s = shells::shell(r);
+  rc.encode_uniform(shells::index_of(c, r), uint32_t(s.size()));
+}
+
+Vec3i RadialCoder::decode(RangeDecoder& rc, const CorrectionContext& ctx) {
+  uint32_t r = length_[ctx.predictor][rich_ ? ctx.parent_class : 0].decode(rc);
   if (r > uint32_t(kRadialMaxShell)) {
-    Vec3i c = escape_.decode(rc, p);
+    Vec3i c = escape_.decode(rc, ctx);
     if (rounded_length(c) != r) rc.invalid = true;
     return c;
   }
-  const auto& s = table_.shell(r);
-  const ShellTable::Entry& e = s[rc.decode_uniform(uint32_t(s.size()))];
+  const auto& s = shells::shell(r);
+  const shells::Entry& e = s[rc.decode_uniform(uint32_t(s.size()))];
   return Vec3i{e.x, e.y, e.z};
 }
 

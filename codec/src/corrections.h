@@ -15,6 +15,7 @@
 
 #include "geometry.h"
 #include "predictors.h"
+#include "ptz/ptz.h"
 #include "range_coder.h"
 
 namespace ptz {
@@ -24,40 +25,63 @@ constexpr int kRadialMaxShell = 64;  // part of format v1
 // Rounded Euclidean length of an integer vector, exactly: r with (r-1/2)^2 <= |c|^2 < (r+1/2)^2.
 uint32_t rounded_length(Vec3i c);
 
-// The grid vectors of one rounded length, in (x, y, z) lexicographic order.
-class ShellTable {
- public:
-  struct Entry { int8_t x, y, z; };
-  const std::vector<Entry>& shell(uint32_t r);  // r <= kRadialMaxShell
-  uint32_t index_of(Vec3i c, uint32_t r);       // c must have rounded length r
+// The grid vectors of one rounded length, in (x, y, z) lexicographic order.  One
+// table per process; each shell is built on first use (thread-safe), so small
+// corrections never pay for the big shells.
+namespace shells {
+struct Entry { int8_t x, y, z; };
+const std::vector<Entry>& shell(uint32_t r);  // r <= kRadialMaxShell
+uint32_t index_of(Vec3i c, uint32_t r);       // c must have rounded length r
+}  // namespace shells
 
- private:
-  std::array<std::vector<Entry>, kRadialMaxShell + 1> shells_;
-  std::array<bool, kRadialMaxShell + 1> built_{};
+// What encoder and decoder both know about a correction before it is coded: the
+// predictor used and the parent's normal, edge and correction size.
+struct CorrectionContext {
+  Predictor predictor = kBase;
+  Vec3d normal{0, 0, 1};
+  Vec3i edge{};
+  uint8_t parent_class = 0;  // magnitude_class of the parent's correction (0 for a root)
 };
 
+constexpr int kMagnitudeClasses = 6;
+// 0, 1, 2-3, 4-7, 8-15, 16+: the bit length of the L1 size, capped.
+inline uint8_t magnitude_class(uint64_t l1) {
+  uint8_t k = 0;
+  while (l1 && k < kMagnitudeClasses - 1) { l1 >>= 1; ++k; }
+  return k;
+}
+inline uint8_t magnitude_class(Vec3i c) {
+  return magnitude_class(uint64_t(c.x < 0 ? -int64_t(c.x) : c.x) + uint64_t(c.y < 0 ? -int64_t(c.y) : c.y) +
+                         uint64_t(c.z < 0 ? -int64_t(c.z) : c.z));
+}
+
+// The axial coder works in a signed permutation of the grid axes fixed by the
+// context: first the axis closest to the estimated normal, signed along the normal
+// (a curved surface bends the forward prediction to one side of it), then the other
+// two, signed along the parent edge.  A permutation keeps corrections integer.  Each
+// component's model is chosen by predictor, position and the size of what came
+// before it (the parent's correction, then this correction's earlier components).
 class AxialCoder {
  public:
-  void encode(RangeEncoder& rc, Predictor p, Vec3i c) {
-    axis_[p][0].encode(rc, c.x); axis_[p][1].encode(rc, c.y); axis_[p][2].encode(rc, c.z);
-  }
-  Vec3i decode(RangeDecoder& rc, Predictor p) {
-    Vec3i c;
-    c.x = axis_[p][0].decode(rc); c.y = axis_[p][1].decode(rc); c.z = axis_[p][2].decode(rc);
-    return c;
-  }
+  explicit AxialCoder(ContextSet c) : rich_(c == ContextSet::rich) {}
+  void encode(RangeEncoder& rc, const CorrectionContext& ctx, Vec3i c);
+  Vec3i decode(RangeDecoder& rc, const CorrectionContext& ctx);
+
  private:
-  IntModel axis_[kPredictors][3];
+  bool rich_;
+  IntModel model_[kPredictors][3][kMagnitudeClasses];
 };
 
 class RadialCoder {
  public:
-  void encode(RangeEncoder& rc, Predictor p, Vec3i c);
-  Vec3i decode(RangeDecoder& rc, Predictor p);
+  explicit RadialCoder(ContextSet c) : rich_(c == ContextSet::rich), escape_(c) {}
+  void encode(RangeEncoder& rc, const CorrectionContext& ctx, Vec3i c);
+  Vec3i decode(RangeDecoder& rc, const CorrectionContext& ctx);
+
  private:
-  UIntModel length_[kPredictors];
+  bool rich_;
+  UIntModel length_[kPredictors][kMagnitudeClasses];
   AxialCoder escape_;
-  ShellTable table_;
 };
 
 }  // namespace ptz

@@ -18,16 +18,18 @@ struct Frame {
   Vec3i pos, edge;
   Vec3d normal;
   uint32_t begin, next, end;  // its child symbols are symbols[begin .. end); next is the next to visit
+  uint8_t correction_class;   // magnitude_class of its own correction
 };
 
 class ChunkDecoder {
  public:
-  ChunkDecoder(const ChunkEntry& c, const uint8_t* payload, Coder coder, int bits, std::vector<uint32_t>& out,
+  ChunkDecoder(const ChunkEntry& c, const uint8_t* payload, Coder coder, ContextSet contexts, int bits,
+               std::vector<uint32_t>& out,
                DecodeStats* stats)
       : chunk_(c), coder_(coder), maxq_((int64_t(1) << bits) - 1), bits_(bits), out_(out), stats_(stats),
         tree_(payload, c.tree_bytes),
         geom_(payload + c.tree_bytes, c.geometry_bytes),
-        has_dups_(c.points != c.unique_points) {
+        has_dups_(c.points != c.unique_points), m_(contexts) {
     // The duplicate stream is empty, and never read, when the chunk has no duplicates.
     if (has_dups_) dup_ = RangeDecoder(payload + c.tree_bytes + c.geometry_bytes, c.duplicate_bytes);
   }
@@ -96,8 +98,8 @@ class ChunkDecoder {
     }
   }
 
-  Vec3i correction(Predictor p) {
-    return coder_ == Coder::radial ? m_.radial.decode(geom_, p) : m_.axial.decode(geom_, p);
+  Vec3i correction(const CorrectionContext& ctx) {
+    return coder_ == Coder::radial ? m_.radial.decode(geom_, ctx) : m_.axial.decode(geom_, ctx);
   }
 
   Status walk(Vec3i root) {
@@ -106,7 +108,7 @@ class ChunkDecoder {
     stack_.clear();
     symbols_.clear();
     if (!read_children(kRootContext)) return Status::error("corrupt stream: more children than points");
-    stack_.push_back({root, Vec3i{}, kRootNormal, 0, 0, uint32_t(symbols_.size())});
+    stack_.push_back({root, Vec3i{}, kRootNormal, 0, 0, uint32_t(symbols_.size()), 0});
     while (!stack_.empty()) {
       Frame& f = stack_.back();
       if (f.next == f.end) {
@@ -118,7 +120,7 @@ class ChunkDecoder {
       --pending_;
       const Frame parent = f;  // copied: push_back below may move the stack
       const Vec3i pred = predict_one(p, parent.edge, parent.normal);
-      Vec3i c = correction(p);
+      const Vec3i c = correction({p, parent.normal, parent.edge, parent.correction_class});
       int64_t ex = int64_t(pred.x) + c.x, ey = int64_t(pred.y) + c.y, ez = int64_t(pred.z) + c.z;
       int64_t x = parent.pos.x + ex, y = parent.pos.y + ey, z = parent.pos.z + ez;
       if (!inside(x, y, z)) return Status::error("corrupt stream: point outside the grid");
@@ -127,7 +129,8 @@ class ChunkDecoder {
       if (!emit(pos)) return Status::error("corrupt stream: too many duplicate points");
       uint32_t b = uint32_t(symbols_.size());
       if (!read_children(p)) return Status::error("corrupt stream: more children than points");
-      stack_.push_back({pos, edge, propagate_normal(parent.normal, parent.edge, edge), b, b, uint32_t(symbols_.size())});
+      stack_.push_back({pos, edge, propagate_normal(parent.normal, parent.edge, edge), b, b, uint32_t(symbols_.size()),
+                        magnitude_class(c)});
       if (tree_.overrun || geom_.overrun || dup_.overrun) return Status::error("truncated stream");
     }
     return Status::success();
@@ -174,7 +177,7 @@ Status decode(const uint8_t* data, size_t size, Cloud& out, const DecodeLimits& 
   if (stats) *stats = DecodeStats{};
   const uint8_t* payload = data + layout.payload_offset;
   for (const ChunkEntry& c : layout.chunks) {
-    ChunkDecoder dec(c, payload, h.coder, h.bits, q, stats);
+    ChunkDecoder dec(c, payload, h.coder, h.contexts, h.bits, q, stats);
     if (Status s = dec.run(); !s.ok()) return s;
     payload += size_t(c.tree_bytes) + c.geometry_bytes + c.duplicate_bytes;
   }

@@ -42,18 +42,28 @@ UniquePoints merge_duplicates(const std::vector<uint32_t>& q) {
 // Everything the streams need, independent of the correction coder.
 struct Plan {
   std::vector<uint32_t> dfs;          // vertices in depth-first order, tree after tree
+  std::vector<uint32_t> parent;
+  std::vector<Vec3i> edge;            // vertex - parent (0 at a root)
+  std::vector<Vec3d> normal;          // the propagated normal estimate
   std::vector<uint8_t> is_root;
   std::vector<uint8_t> predictor;     // how each non-root vertex is predicted
   std::vector<Vec3i> correction;
   std::vector<uint32_t> child_offsets, children;  // children in canonical order B, L, R, F
 };
 
+// Bits a non-forward symbol costs beyond forward in the choice of predictor
+// (measured: 0.5 helps the irregular models and is neutral on the regular ones).
+constexpr double kSymbolBias = 0.5;
+
 // Step 4: predictor and correction of every vertex, walking the forest in the order
 // it was built (parents first), with the normal propagation the decoder repeats.
 void assign_predictors(const std::vector<Vec3i>& pts, const SpanningForest& f, Plan& plan, EncodeStats& st) {
   const size_t n = pts.size();
-  std::vector<Vec3i> edge(n);
-  std::vector<Vec3d> normal(n, kRootNormal);
+  std::vector<Vec3i>& edge = plan.edge;
+  std::vector<Vec3d>& normal = plan.normal;
+  edge.assign(n, Vec3i{});
+  normal.assign(n, kRootNormal);
+  plan.parent = f.parent;
   plan.predictor.assign(n, kBase);
   plan.correction.assign(n, Vec3i{});
   plan.is_root.assign(n, 0);
@@ -63,13 +73,16 @@ void assign_predictors(const std::vector<Vec3i>& pts, const SpanningForest& f, P
     if (u == kNoParent) { plan.is_root[v] = 1; continue; }
     Vec3i d = pts[v] - pts[u];
     Predictions pr = predict(edge[u], normal[u]);
-    // The closest prediction; ties go to forward, the most common symbol.
+    // The cheapest prediction: about 3 log2 |c| bits of correction plus the
+    // symbol, where forward, the common symbol, costs less than the others.
     static const Predictor kTryOrder[4] = {kForward, kLeft, kRight, kBase};
     Predictor best = kForward;
-    int64_t best_len = INT64_MAX;
+    double best_cost = INFINITY;
+    int64_t best_len = 0;
     for (Predictor p : kTryOrder) {
       int64_t l = norm2(d - pr.p[p]);
-      if (l < best_len) { best_len = l; best = p; }
+      double cost = 1.5 * std::log2(double(l) + 1.0) + (p == kForward ? 0.0 : kSymbolBias);
+      if (cost < best_cost) { best_cost = cost; best = p; best_len = l; }
     }
     plan.predictor[v] = best;
     plan.correction[v] = d - pr.p[best];
@@ -120,11 +133,11 @@ void encode_root(RangeEncoder& rc, Vec3i p, int bits) {
 }
 
 // Steps 5 and 6: the three streams of one chunk with the given correction coder.
-void write_streams(const UniquePoints& u, const Plan& plan, Coder coder, int bits,
+void write_streams(const UniquePoints& u, const Plan& plan, Coder coder, ContextSet contexts, int bits,
                    std::vector<std::vector<uint8_t>>& streams) {
   streams.assign(3, {});
   RangeEncoder tree(streams[0]), geom(streams[1]), dup(streams[2]);
-  ChunkModels m;
+  ChunkModels m(contexts);
   const bool has_dups = std::any_of(u.extra.begin(), u.extra.end(), [](uint32_t e) { return e != 0; });
   uint32_t prev_extra = 0;
   Vec3i prev_root{};
@@ -139,8 +152,11 @@ void write_streams(const UniquePoints& u, const Plan& plan, Coder coder, int bit
       prev_root = p;
     } else {
       own = plan.predictor[v];
-      if (coder == Coder::radial) m.radial.encode(geom, Predictor(own), plan.correction[v]);
-      else m.axial.encode(geom, Predictor(own), plan.correction[v]);
+      const uint32_t u = plan.parent[v];
+      const CorrectionContext ctx{Predictor(own), plan.normal[u], plan.edge[u],
+                                  plan.is_root[u] ? uint8_t(0) : magnitude_class(plan.correction[u])};
+      if (coder == Coder::radial) m.radial.encode(geom, ctx, plan.correction[v]);
+      else m.axial.encode(geom, ctx, plan.correction[v]);
     }
     if (has_dups) {
       m.duplicates[ChunkModels::duplicate_context(prev_extra)].encode(dup, u.extra[v]);
@@ -204,21 +220,27 @@ Status encode(const double* xyz, size_t count, const EncodeOptions& opt, std::ve
   chunk.max_L = float(st.max_L);
   const uint16_t flags = chunk.points != chunk.unique_points ? kFlagDuplicates : 0;
 
+  // Both context sets with each requested coder; the smallest file is kept (and
+  // reported per coder).  Writing streams is cheap next to building the tree.
   std::vector<uint8_t> candidate;
-  for (Coder c : {Coder::axial, Coder::radial}) {
+  for (Coder c : {Coder::axial, Coder::radial})
+  for (ContextSet cs : {ContextSet::simple, ContextSet::rich}) {
     if (opt.coder != Coder::automatic && opt.coder != c) continue;
     std::vector<std::vector<uint8_t>> streams;
-    write_streams(u, plan, c, grid.bits, streams);
+    write_streams(u, plan, c, cs, grid.bits, streams);
     ChunkEntry e = chunk;
     e.tree_bytes = uint32_t(streams[0].size());
     e.geometry_bytes = uint32_t(streams[1].size());
     e.duplicate_bytes = uint32_t(streams[2].size());
     h.coder = c;
+    h.contexts = cs;
     write_container(h, flags, {e}, streams, candidate);
-    (c == Coder::axial ? st.axial_bytes : st.radial_bytes) = candidate.size();
+    size_t& per_coder = c == Coder::axial ? st.axial_bytes : st.radial_bytes;
+    if (!per_coder || candidate.size() < per_coder) per_coder = candidate.size();
     if (out.empty() || candidate.size() < out.size()) {
       out.swap(candidate);
       st.coder = c;
+      st.contexts = cs;
       st.tree_bytes = e.tree_bytes;
       st.geometry_bytes = e.geometry_bytes;
       st.duplicate_bytes = e.duplicate_bytes;

@@ -12,13 +12,21 @@
 namespace ptz {
 
 // Probability that the next bit is 0, in 1/65536, as the mean of a fast (1/16) and
-// a slow (1/128) adapting estimate: quick to learn, steady once learnt.
+// a slow (1/128) adapting estimate: quick to learn, steady once learnt.  A young
+// model adapts faster still (rate about 1/(n+1) after n bits), so that the many
+// contexts of a small cloud learn from their first few symbols.
 struct BitModel {
   uint16_t fast = 32768, slow = 32768;
+  uint8_t seen = 0;
   uint32_t p0() const { return (uint32_t(fast) + slow) >> 1; }
   void update(int bit) {
-    if (bit) { fast -= fast >> 4; slow -= slow >> 7; }
-    else { fast += (65536 - fast) >> 4; slow += (65536 - slow) >> 7; }
+    static constexpr uint8_t kSlowShift[64] = {
+        1, 2, 2, 3, 3, 3, 3, 4, 4, 4, 4, 4, 4, 4, 4, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 6,
+        6, 6, 6, 6, 6, 6, 6, 6, 6, 6, 6, 6, 6, 6, 6, 6, 6, 6, 6, 6, 6, 6, 6, 6, 6, 6, 6, 6, 6, 6, 6, 7};
+    const int ss = kSlowShift[seen], fs = ss < 4 ? ss : 4;
+    if (seen < 63) ++seen;
+    if (bit) { fast -= fast >> fs; slow -= slow >> ss; }
+    else { fast += (65536 - fast) >> fs; slow += (65536 - slow) >> ss; }
   }
 };
 

@@ -17,7 +17,7 @@ constexpr uint8_t kListStart = 4;    // "no symbol yet in this list"
 class SymbolCoder {
  public:
   void encode(RangeEncoder& rc, uint8_t own, uint8_t prev, uint8_t sym) {
-    Ctx& c = ctx_[own][prev];
+    Ctx& c = ctx_[own == kForward ? 1 : 0][prev];
     rc.encode_bit(c.terminal, sym == kTerminator);
     if (sym == kTerminator) return;
     int hi = sym >> 1;
@@ -25,7 +25,7 @@ class SymbolCoder {
     rc.encode_bit(c.low[hi], sym & 1);
   }
   uint8_t decode(RangeDecoder& rc, uint8_t own, uint8_t prev) {
-    Ctx& c = ctx_[own][prev];
+    Ctx& c = ctx_[own == kForward ? 1 : 0][prev];
     if (rc.decode_bit(c.terminal)) return kTerminator;
     int hi = rc.decode_bit(c.high);
     return uint8_t(hi << 1 | rc.decode_bit(c.low[hi]));

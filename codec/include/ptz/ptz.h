@@ -33,6 +33,12 @@ struct Status {
 enum class Coder : uint8_t { axial = 0, radial = 1, automatic = 255 };
 const char* coder_name(Coder c);
 
+// Which context models the correction coders use (FORMAT.md): `simple` conditions
+// on predictor and axis only and learns fastest, which suits small and irregular
+// clouds; `rich` codes in a frame aligned with the estimated normal and also
+// conditions on the size of the parent's correction.  The encoder tries both.
+enum class ContextSet : uint8_t { simple = 0, rich = 1 };
+
 constexpr int kMinBits = 4;
 constexpr int kMaxBits = 21;
 
@@ -50,6 +56,7 @@ struct EncodeStats {
   double mean_correction = 0;   // L2 mean length of the corrections, grid steps
   std::array<uint64_t, 4> predictors{};  // B, L, R, F counts
   Coder coder = Coder::axial;   // the coder that was kept
+  ContextSet contexts = ContextSet::simple;
   size_t tree_bytes = 0, geometry_bytes = 0, duplicate_bytes = 0, total_bytes = 0;
   size_t axial_bytes = 0, radial_bytes = 0;  // file size with each coder (0 = not tried)
 };
@@ -67,6 +74,7 @@ struct Header {
   uint64_t parts = 0;
   int bits = 0;
   Coder coder = Coder::axial;
+  ContextSet contexts = ContextSet::simple;
   std::array<double, 3> origin{};  // world position of grid cell (0,0,0)
   double step = 0;                 // world size of one grid step
   float max_L = 0;                 // informational: largest per-part bound L
