@@ -203,7 +203,7 @@ Status encode(const double* xyz, size_t count, const EncodeOptions& opt, std::ve
     EdgeGraph graph = build_edge_graph(u.points);
     st.parts = graph.part_root.size();
     for (double l : graph.part_L) st.max_L = std::max(st.max_L, l);
-    forest = build_spanning_forest(u.points, graph);
+    forest = build_spanning_forest(u.points, graph, std::ldexp(kLateralPenalty12, grid.bits - 12));
     assign_predictors(u.points, forest, plan, st);
     order_children(forest, graph.part_root, plan);
   }

@@ -1,6 +1,10 @@
 #include "spanning_tree.h"
 
+#include <algorithm>
 #include <cmath>
+
+#include "normals.h"
+#include "predictors.h"
 #include <queue>
 
 namespace ptz {
@@ -15,15 +19,22 @@ struct Candidate {
   }
 };
 
-double edge_cost(Vec3i d, Vec3i parent_edge) {
-  Vec3i diff = d - parent_edge;
-  return std::log(std::sqrt(double(norm2(diff))) + 1.0) * std::sqrt(double(norm2(d)));
+// Equation 3 of the paper with one change: the first factor measures how well the
+// edge is predicted by forward *or* by the lateral predictors, a lateral prediction
+// counting `lateral_penalty` grid steps worse (its symbol costs more, and a walk that
+// keeps going forward makes a cheaper tree).  The format is unaffected.
+double edge_cost(Vec3i d, Vec3i parent_edge, const Vec3d& n, double lateral_penalty) {
+  double miss = std::sqrt(double(norm2(d - parent_edge)));
+  Vec3i l = left_of(parent_edge, n);
+  double lateral = std::sqrt(double(std::min(norm2(d - l), norm2(d + l))));
+  miss = std::min(miss, lateral_penalty + lateral);
+  return std::log(miss + 1.0) * std::sqrt(double(norm2(d)));
 }
 
 class TreeBuilder {
  public:
-  TreeBuilder(const std::vector<Vec3i>& pts, const EdgeGraph& g, SpanningForest& f)
-      : pts_(pts), g_(g), f_(f), edge_(pts.size()), in_tree_(pts.size(), 0),
+  TreeBuilder(const std::vector<Vec3i>& pts, const EdgeGraph& g, double lateral_penalty, SpanningForest& f)
+      : penalty_(lateral_penalty), pts_(pts), g_(g), f_(f), edge_(pts.size()), normal_(pts.size(), kRootNormal), in_tree_(pts.size(), 0),
         best_(pts.size(), INFINITY) {}
 
   void grow(uint32_t root) {
@@ -45,10 +56,11 @@ class TreeBuilder {
     f_.parent[v] = parent;
     f_.order.push_back(v);
     edge_[v] = parent == kNoParent ? Vec3i{} : pts_[v] - pts_[parent];
+    normal_[v] = parent == kNoParent ? kRootNormal : propagate_normal(normal_[parent], edge_[parent], edge_[v]);
     for (uint32_t i = g_.offsets[v]; i < g_.offsets[v + 1]; ++i) {
       uint32_t w = g_.adjacency[i];
       if (in_tree_[w]) continue;
-      double c = edge_cost(pts_[w] - pts_[v], edge_[v]);
+      double c = edge_cost(pts_[w] - pts_[v], edge_[v], normal_[v], penalty_);
       if (c < best_[w]) { best_[w] = c; heap_.push({c, w, v}); }
     }
   }
@@ -58,7 +70,7 @@ class TreeBuilder {
     for (uint32_t i = g_.offsets[u]; i < g_.offsets[u + 1]; ++i) {
       uint32_t w = g_.adjacency[i];
       if (in_tree_[w]) continue;
-      double c = edge_cost(pts_[w] - pts_[u], edge_[u]);
+      double c = edge_cost(pts_[w] - pts_[u], edge_[u], normal_[u], penalty_);
       if (c < best_cost || (c == best_cost && w < best)) { best_cost = c; best = w; }
     }
     return best;
@@ -72,10 +84,12 @@ class TreeBuilder {
     return false;
   }
 
+  double penalty_;
   const std::vector<Vec3i>& pts_;
   const EdgeGraph& g_;
   SpanningForest& f_;
   std::vector<Vec3i> edge_;
+  std::vector<Vec3d> normal_;
   std::vector<uint8_t> in_tree_;
   std::vector<double> best_;
   std::priority_queue<Candidate, std::vector<Candidate>, std::greater<Candidate>> heap_;
@@ -83,11 +97,11 @@ class TreeBuilder {
 
 }  // namespace
 
-SpanningForest build_spanning_forest(const std::vector<Vec3i>& pts, const EdgeGraph& g) {
+SpanningForest build_spanning_forest(const std::vector<Vec3i>& pts, const EdgeGraph& g, double lateral_penalty) {
   SpanningForest f;
   f.parent.assign(pts.size(), kNoParent);
   f.order.reserve(pts.size());
-  TreeBuilder builder(pts, g, f);
+  TreeBuilder builder(pts, g, lateral_penalty, f);
   for (uint32_t root : g.part_root) builder.grow(root);
   return f;
 }

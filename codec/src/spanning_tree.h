@@ -3,7 +3,8 @@
 //
 // Prim-like, but the cost of attaching v to u is
 //     E_v = log(|d_v - d_u| + 1) * |d_v|       (equation 3; d_v = v - u, d_u = u - parent(u))
-// which favours edges that repeat their parent edge, and with the run rule: the
+// which favours edges that repeat their parent edge (ptz also lets a lateral
+// prediction count, at a penalty: see spanning_tree.cpp), and with the run rule: the
 // edges of the most recently added vertex come before any other, so a walk goes on
 // along its best edge until it reaches a vertex with no unvisited neighbour.
 #pragma once
@@ -22,6 +23,9 @@ struct SpanningForest {
   std::vector<uint32_t> order;   // vertices in the order they joined, part by part
 };
 
-SpanningForest build_spanning_forest(const std::vector<Vec3i>& points, const EdgeGraph& graph);
+// `lateral_penalty`: in grid steps; the encoder uses kLateralPenalty12 * 2^(bits - 12).
+constexpr double kLateralPenalty12 = 5.0;
+SpanningForest build_spanning_forest(const std::vector<Vec3i>& points, const EdgeGraph& graph,
+                                     double lateral_penalty);
 
 }  // namespace ptz

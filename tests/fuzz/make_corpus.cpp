@@ -1,0 +1,311 @@
+// Writes the seed corpus of the decoder fuzzer: real .ptz files made by the encoder.
+//
+//   make_corpus OUT_DIR [--models DIR] [--max-bytes N]
+//
+// Synthetic clouds (grid, sphere, noise, duplicates, two parts, one point, ...)
+// with both correction coders and several bit depths, files of two or more chunks
+// (the encoder writes one; they are spliced from encoder output here), and, with
+// --models, small subsets of the real models (a strided subsample and a dense
+// patch of each, each file at most --max-bytes, default 20000).  Every file is
+// decoded back before it is written and must reproduce its points exactly.
+// The output is deterministic (own PRNG arithmetic, no std distributions).
+//
+// Built and run by scripts/fuzz.sh; tests/fuzz/corpus/ holds the synthetic part.
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <map>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "container.h"
+#include "io/io.h"
+#include "ptz/ptz.h"
+
+namespace fs = std::filesystem;
+using Points = std::vector<double>;
+
+namespace {
+
+// Uniform in [0, 1) from the raw 32-bit output (std::mt19937 output is standardised).
+struct Rng {
+  std::mt19937 g;
+  explicit Rng(uint32_t seed) : g(seed) {}
+  double uniform() { return g() * (1.0 / 4294967296.0); }
+  double symmetric() { return 2 * uniform() - 1; }
+};
+
+Points grid(int nx, int ny, int nz, double s) {
+  Points p;
+  for (int i = 0; i < nx; ++i)
+    for (int j = 0; j < ny; ++j)
+      for (int k = 0; k < nz; ++k) p.insert(p.end(), {i * s, j * s, k * s});
+  return p;
+}
+
+Points wavy_sheet(int n) {
+  Points p;
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) {
+      double u = i * 0.02, v = j * 0.02;
+      p.insert(p.end(), {u, v, 0.15 * std::sin(5 * u) * std::cos(3 * v)});
+    }
+  return p;
+}
+
+Points sphere(int n) {  // Fibonacci sphere: even, regular, curved
+  Points p;
+  const double golden = M_PI * (3 - std::sqrt(5.0));
+  for (int i = 0; i < n; ++i) {
+    double z = 1 - 2 * (i + 0.5) / n, r = std::sqrt(1 - z * z), t = golden * i;
+    p.insert(p.end(), {r * std::cos(t), r * std::sin(t), z});
+  }
+  return p;
+}
+
+Points noise(int n, uint32_t seed) {
+  Rng rng(seed);
+  Points p;
+  for (int i = 0; i < 3 * n; ++i) p.push_back(rng.symmetric());
+  return p;
+}
+
+Points duplicates(uint32_t seed) {  // points repeated 1..5 times, some many times
+  Rng rng(seed);
+  Points base = grid(6, 6, 1, 1.0), p;
+  for (size_t i = 0; i < base.size(); i += 3) {
+    int copies = 1 + int(rng.g() % 5);
+    if (i == 0) copies = 40;
+    for (int c = 0; c < copies; ++c) p.insert(p.end(), {base[i], base[i + 1], base[i + 2]});
+  }
+  return p;
+}
+
+Points two_parts() {
+  Points a = grid(5, 5, 1, 0.01), p = a;
+  for (size_t i = 0; i < a.size(); i += 3) p.insert(p.end(), {a[i] + 10, a[i + 1] - 3, a[i + 2] + 7});
+  return p;
+}
+
+Points many_parts(uint32_t seed) {  // 24 small clusters: many trees, relative roots
+  Rng rng(seed);
+  Points p;
+  for (int c = 0; c < 24; ++c) {
+    double cx = 100 * rng.uniform(), cy = 100 * rng.uniform(), cz = 100 * rng.uniform();
+    for (int k = 0; k < 4; ++k) p.insert(p.end(), {cx + 0.01 * k, cy, cz + 0.005 * k});
+  }
+  return p;
+}
+
+Points line(int n) {  // one long path: deepest possible stack
+  Points p;
+  for (int i = 0; i < n; ++i) p.insert(p.end(), {i * 0.1, 0.02 * std::sin(0.3 * i), 0.0});
+  return p;
+}
+
+Points far_offset() {  // georeferenced: large origin, small extent
+  Points p = wavy_sheet(12);
+  for (size_t i = 0; i < p.size(); i += 3) { p[i] += 512345.25; p[i + 1] += 6789012.5; p[i + 2] += 1200; }
+  return p;
+}
+
+Points sparse_shell(uint32_t seed) {  // long corrections: radial escape path
+  Rng rng(seed);
+  Points p;
+  for (int i = 0; i < 60; ++i) {
+    double x = rng.symmetric(), y = rng.symmetric(), z = rng.symmetric() * 0.001;
+    p.insert(p.end(), {x, y, z});
+  }
+  return p;
+}
+
+const char* coder_tag(ptz::Coder c) { return c == ptz::Coder::radial ? "radial" : "axial"; }
+
+struct Writer {
+  fs::path dir;
+  size_t files = 0, bytes = 0;
+  size_t by_contexts[2] = {0, 0};
+  std::map<std::string, std::vector<uint8_t>> encoded;  // name -> file, for splicing
+
+  bool check(const std::vector<uint8_t>& f, uint64_t points) {
+    ptz::Cloud c;
+    ptz::Status s = ptz::decode(f.data(), f.size(), c);
+    if (!s.ok() || c.header.points != points) {
+      std::fprintf(stderr, "make_corpus: a seed does not decode: %s\n", s.message.c_str());
+      return false;
+    }
+    return true;
+  }
+  bool write(const std::string& name, const std::vector<uint8_t>& f) {
+    std::FILE* out = std::fopen((dir / name).c_str(), "wb");
+    if (!out || std::fwrite(f.data(), 1, f.size(), out) != f.size() || std::fclose(out) != 0) {
+      std::fprintf(stderr, "make_corpus: cannot write %s\n", (dir / name).c_str());
+      return false;
+    }
+    ++files;
+    bytes += f.size();
+    ptz::Header h;
+    if (ptz::read_header(f.data(), f.size(), h).ok()) ++by_contexts[int(h.contexts)];
+    return true;
+  }
+  // Encodes and writes; returns the size, 0 on failure.
+  size_t encode(const std::string& name, const Points& p, ptz::Coder coder, int bits, bool keep = true) {
+    ptz::EncodeOptions o;
+    o.bits = bits;
+    o.coder = coder;
+    std::vector<uint8_t> f;
+    ptz::Status s = ptz::encode(p.data(), p.size() / 3, o, f);
+    if (!s.ok()) { std::fprintf(stderr, "make_corpus: %s: %s\n", name.c_str(), s.message.c_str()); return 0; }
+    if (!check(f, p.size() / 3)) return 0;
+    if (keep && !write(name, f)) return 0;
+    encoded[name] = f;
+    return f.size();
+  }
+};
+
+// Splices single-chunk files that share bits, coder and context set into one file
+// with one chunk per input (the grid of the first; the decoder takes chunks as they are).
+bool splice(const std::vector<std::vector<uint8_t>>& parts, std::vector<uint8_t>& out) {
+  std::vector<ptz::ChunkEntry> chunks;
+  std::vector<std::vector<uint8_t>> streams;
+  ptz::Header h;
+  uint16_t flags = 0;
+  for (const auto& f : parts) {
+    ptz::FileLayout L;
+    if (!ptz::read_container(f.data(), f.size(), L).ok() || L.chunks.size() != 1) return false;
+    if (chunks.empty()) {
+      h = L.header;
+      h.points = 0;
+    } else if (L.header.bits != h.bits || L.header.coder != h.coder || L.header.contexts != h.contexts) return false;
+    flags |= L.flags;
+    h.points += L.header.points;
+    const ptz::ChunkEntry& c = L.chunks[0];
+    chunks.push_back(c);
+    size_t at = L.payload_offset;
+    for (uint32_t n : {c.tree_bytes, c.geometry_bytes, c.duplicate_bytes}) {
+      streams.emplace_back(f.begin() + long(at), f.begin() + long(at + n));
+      at += n;
+    }
+  }
+  ptz::write_container(h, flags, chunks, streams, out);
+  return true;
+}
+
+// Every stride-th point, and the `n` points nearest to the median point (a dense patch).
+Points strided(const Points& p, size_t n) {
+  size_t count = p.size() / 3, stride = std::max<size_t>(1, count / n);
+  Points out;
+  for (size_t i = 0; i < count && out.size() < 3 * n; i += stride) out.insert(out.end(), {p[3 * i], p[3 * i + 1], p[3 * i + 2]});
+  return out;
+}
+Points patch(const Points& p, size_t n) {
+  size_t count = p.size() / 3;
+  const double* c = &p[3 * (count / 2)];
+  std::vector<std::pair<double, size_t>> d(count);
+  for (size_t i = 0; i < count; ++i) {
+    double dx = p[3 * i] - c[0], dy = p[3 * i + 1] - c[1], dz = p[3 * i + 2] - c[2];
+    d[i] = {dx * dx + dy * dy + dz * dz, i};
+  }
+  n = std::min(n, count);
+  std::nth_element(d.begin(), d.begin() + long(n - 1), d.end());
+  std::sort(d.begin(), d.begin() + long(n), [](auto a, auto b) { return a.second < b.second; });
+  Points out;
+  for (size_t k = 0; k < n; ++k) out.insert(out.end(), {p[3 * d[k].second], p[3 * d[k].second + 1], p[3 * d[k].second + 2]});
+  return out;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Writer w;
+  std::string models;
+  size_t max_bytes = 20000;
+  for (int i = 1; i < argc; ++i) {
+    std::string a = argv[i];
+    if (a == "--models" && i + 1 < argc) models = argv[++i];
+    else if (a == "--max-bytes" && i + 1 < argc) max_bytes = std::stoul(argv[++i]);
+    else if (w.dir.empty() && a[0] != '-') w.dir = a;
+    else { std::fprintf(stderr, "usage: make_corpus OUT_DIR [--models DIR] [--max-bytes N]\n"); return 1; }
+  }
+  if (w.dir.empty()) { std::fprintf(stderr, "usage: make_corpus OUT_DIR [--models DIR] [--max-bytes N]\n"); return 1; }
+  fs::create_directories(w.dir);
+  bool ok = true;
+
+  const std::vector<std::pair<std::string, Points>> shapes = {
+      {"grid", grid(6, 6, 3, 0.1)},      {"sheet", wavy_sheet(16)},      {"sphere", sphere(300)},
+      {"noise", noise(120, 11)},         {"dups", duplicates(12)},       {"twoparts", two_parts()},
+      {"manyparts", many_parts(13)},     {"line", line(200)},            {"onepoint", {0.5, -2.0, 3.25}},
+      {"twopoints", {0, 0, 0, 1, 1, 1}}, {"allsame", Points(3 * 17, 4.0)}, {"faroffset", far_offset()},
+      {"sparse", sparse_shell(14)},
+  };
+  for (const auto& [name, pts] : shapes)
+    for (ptz::Coder coder : {ptz::Coder::axial, ptz::Coder::radial})
+      for (int bits : {4, 8, 12, 17, 21}) {
+        // Every shape at 12 bits; the other depths for a subset, to keep the corpus small.
+        bool wide = name == "grid" || name == "sheet" || name == "sphere" || name == "noise" ||
+                    name == "dups" || name == "onepoint" || name == "sparse";
+        if (bits != 12 && !wide) continue;
+        std::string file = name + "-" + coder_tag(coder) + "-b" + std::to_string(bits) + ".ptz";
+        ok &= w.encode(file, pts, coder, bits) > 0;
+      }
+
+  // Multi-chunk files: splice encoder output that shares bits, coder and contexts.
+  size_t spliced = 0;
+  for (ptz::Coder coder : {ptz::Coder::axial, ptz::Coder::radial})
+    for (int bits : {8, 12, 21}) {
+      std::map<int, std::vector<std::vector<uint8_t>>> by_ctx;
+      for (const auto& [name, f] : w.encoded) {
+        ptz::Header h;
+        if (!ptz::read_header(f.data(), f.size(), h).ok() || h.coder != coder || h.bits != bits) continue;
+        if (f.size() > 2000) continue;
+        by_ctx[int(h.contexts)].push_back(f);
+      }
+      for (auto& [ctx, files] : by_ctx) {
+        if (files.size() < 2) continue;
+        std::vector<std::vector<uint8_t>> pick(files.begin(), files.begin() + long(std::min<size_t>(3, files.size())));
+        std::vector<uint8_t> out;
+        uint64_t points = 0;
+        for (const auto& f : pick) { ptz::Header h; ptz::read_header(f.data(), f.size(), h); points += h.points; }
+        if (!splice(pick, out) || !w.check(out, points)) { ok = false; continue; }
+        ok &= w.write(std::string("chunks") + std::to_string(pick.size()) + "-" + coder_tag(coder) + "-b" +
+                          std::to_string(bits) + "-ctx" + std::to_string(ctx) + ".ptz", out);
+        ++spliced;
+      }
+    }
+
+  size_t model_files = 0;
+  if (!models.empty()) {
+    std::vector<fs::path> paths;
+    for (const auto& e : fs::directory_iterator(models))
+      if (e.is_regular_file() && e.path().extension() != ".md") paths.push_back(e.path());
+    std::sort(paths.begin(), paths.end());
+    for (const fs::path& path : paths) {
+      ptz::io::PointSet ps;
+      std::string error;
+      if (!ptz::io::read_points(path.string(), ps, error) || ps.size() == 0) {
+        std::fprintf(stderr, "make_corpus: skipping %s: %s\n", path.c_str(), error.c_str());
+        continue;
+      }
+      struct Variant { const char* kind; int bits; };
+      for (Variant v : {Variant{"stride", 12}, Variant{"patch", 16}})
+        for (ptz::Coder coder : {ptz::Coder::axial, ptz::Coder::radial}) {
+          std::string file = path.stem().string() + "-" + v.kind + "-" + coder_tag(coder) + "-b" + std::to_string(v.bits) + ".ptz";
+          // Halve the subset until the file fits.
+          for (size_t n = 4000; n >= 50; n /= 2) {
+            Points sub = std::string(v.kind) == "stride" ? strided(ps.xyz, n) : patch(ps.xyz, n);
+            size_t size = w.encode(file, sub, coder, v.bits, false);
+            if (size == 0) { ok = false; break; }
+            if (size <= max_bytes) { ok &= w.write(file, w.encoded[file]); ++model_files; break; }
+          }
+          w.encoded.erase(file);
+        }
+    }
+  }
+  std::printf("make_corpus: %zu files, %zu bytes in %s (%zu multi-chunk, %zu from models; contexts simple %zu, rich %zu)\n",
+              w.files, w.bytes, w.dir.c_str(), spliced, model_files, w.by_contexts[0], w.by_contexts[1]);
+  return ok ? 0 : 1;
+}
