@@ -1,5 +1,6 @@
 // ptz decode: .ptz to binary PLY (float coordinates when they are exact enough,
 // double otherwise), and optionally the raw grid coordinates for bit-exact checks.
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 
@@ -23,13 +24,20 @@ int run_decode(const DecodeArgs& a) {
   std::vector<uint8_t> bytes;
   std::string err;
   if (!read_file(a.input, bytes, err)) { std::fprintf(stderr, "ptz: %s\n", err.c_str()); return kIoError; }
-  auto t0 = std::chrono::steady_clock::now();
+  // With --runs N the file is decoded N times in this process and the median time
+  // reported, so one-off set-up (page faults, the radial shells) does not count.
   Cloud cloud;
   DecodeLimits limits;
   limits.max_points = a.max_points;
-  Status s = decode(bytes.data(), bytes.size(), cloud, limits);
-  double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-  if (!s.ok()) { std::fprintf(stderr, "ptz: %s: %s\n", a.input.c_str(), s.message.c_str()); return kBadInput; }
+  std::vector<double> times;
+  for (int run = 0; run < a.runs; ++run) {
+    auto t0 = std::chrono::steady_clock::now();
+    Status s = decode(bytes.data(), bytes.size(), cloud, limits);
+    times.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+    if (!s.ok()) { std::fprintf(stderr, "ptz: %s: %s\n", a.input.c_str(), s.message.c_str()); return kBadInput; }
+  }
+  std::sort(times.begin(), times.end());
+  const double ms = times[times.size() / 2];
 
   if (!a.raw_grid.empty()) {
     std::vector<uint8_t> raw(cloud.q.size() * 4);

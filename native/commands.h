@@ -24,6 +24,7 @@ struct DecodeArgs {
   std::string input, output, raw_grid;
   bool force = false;
   uint64_t max_points = DecodeLimits{}.max_points;
+  int runs = 1;
   Verbosity say;
 };
 int run_decode(const DecodeArgs& a);

@@ -42,6 +42,7 @@ int main(int argc, char** argv) {
   d->add_option("-o,--output", dec.output, "Output .ply ('-' for standard output)");
   d->add_option("--raw-grid", dec.raw_grid, "Also write the grid coordinates as little-endian uint32 x,y,z");
   d->add_option("--max-points", dec.max_points, "Refuse files with more points than this");
+  d->add_option("--runs", dec.runs, "Decode this many times and report the median time")->check(CLI::Range(1, 1000));
   d->add_flag("-f,--force", dec.force, "Overwrite existing outputs");
   add_verbosity(d, dec.say, false);
 

@@ -1,0 +1,183 @@
+// The ptz command line tool on bad input: one clear line, a non-zero exit status,
+// and never a half-written or clobbered output.
+#include <catch2/catch.hpp>
+
+#include <dirent.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <fstream>
+#include <string>
+#include <vector>
+
+namespace {
+
+struct Run { int exit; std::string err; };
+
+std::string quote(const std::string& s) { return "'" + s + "'"; }
+
+Run ptz(const std::string& args) {
+  std::string cmd = quote(PTZ_CLI) + " " + args + " 2>&1 >/dev/null";
+  FILE* p = popen(cmd.c_str(), "r");
+  std::string out;
+  char buf[512];
+  while (p && fgets(buf, sizeof buf, p)) out += buf;
+  int status = p ? pclose(p) : -1;
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+}
+
+struct TempDir {
+  std::string path;
+  TempDir() {
+    char t[] = "/tmp/ptz-cli-XXXXXX";
+    path = mkdtemp(t);
+  }
+  ~TempDir() { std::system(("rm -rf " + quote(path)).c_str()); }
+  std::string file(const std::string& name, const std::string& body) const {
+    std::string p = path + "/" + name;
+    std::ofstream(p, std::ios::binary) << body;
+    return p;
+  }
+  std::string at(const std::string& name) const { return path + "/" + name; }
+  std::vector<std::string> list() const {
+    std::vector<std::string> names;
+    DIR* d = opendir(path.c_str());
+    while (dirent* e = d ? readdir(d) : nullptr)
+      if (e->d_name[0] != '.') names.push_back(e->d_name);
+    if (d) closedir(d);
+    return names;
+  }
+};
+
+bool exists(const std::string& p) { struct stat s; return stat(p.c_str(), &s) == 0; }
+std::string slurp(const std::string& p) {
+  std::ifstream f(p, std::ios::binary);
+  return std::string((std::istreambuf_iterator<char>(f)), {});
+}
+
+std::string grid_xyz(int n) {
+  std::string s;
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) s += std::to_string(i) + " " + std::to_string(j) + " " + std::to_string((i * j) % 3) + "\n";
+  return s;
+}
+
+int lines(const std::string& s) { int n = 0; for (char c : s) n += c == '\n'; return n; }
+
+}  // namespace
+
+TEST_CASE("cli: a good file encodes, decodes and describes itself", "[cli]") {
+  TempDir t;
+  std::string in = t.file("g.xyz", grid_xyz(20));
+  Run e = ptz("encode " + quote(in) + " -o " + quote(t.at("g.ptz")));
+  REQUIRE(e.exit == 0);
+  CHECK(e.err.find("400 points") != std::string::npos);
+  CHECK(ptz("decode " + quote(t.at("g.ptz")) + " -o " + quote(t.at("g.ply"))).exit == 0);
+  CHECK(slurp(t.at("g.ply")).rfind("ply\n", 0) == 0);
+  CHECK(ptz("info " + quote(t.at("g.ptz"))).exit == 0);
+}
+
+TEST_CASE("cli: unreadable inputs fail with one line and exit 2", "[cli]") {
+  TempDir t;
+  struct Case { const char* name; std::string body; const char* says; };
+  const std::vector<Case> cases = {
+      {"unknown.bin", std::string("\x01\x02\x03garbage", 10), "unknown format"},
+      {"trunc.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\n", ""},
+      {"short.ply", "ply\nformat ascii 1.0\nelement vertex 5\nproperty float x\nproperty float y\nproperty float z\nend_header\n0 0 0\n1 1 1\n", ""},
+      {"shortbin.ply", "ply\nformat binary_little_endian 1.0\nelement vertex 1000\nproperty float x\nproperty float y\nproperty float z\nend_header\n" + std::string(24, '\0'), ""},
+      {"badtype.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty quaternion x\nproperty float y\nproperty float z\nend_header\n0 0 0\n", ""},
+      {"noz.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\nend_header\n0 0\n", ""},
+      {"huge.ply", "ply\nformat binary_little_endian 1.0\nelement vertex 1000000000000\nproperty float x\nproperty float y\nproperty float z\nend_header\n", ""},
+      {"trunc.pcd", "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\n", ""},
+      {"short.pcd", "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 10\nHEIGHT 1\nPOINTS 10\nDATA binary\n" + std::string(12, '\0'), ""},
+      {"badlzf.pcd", "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 10\nHEIGHT 1\nPOINTS 10\nDATA binary_compressed\n" + std::string("\x10\x00\x00\x00\x78\x00\x00\x00", 8) + std::string(16, '\xff'), ""},
+      {"short.off", "OFF\n10 0 0\n0 0 0\n", ""},
+      {"bad.xyz", "1 2 3\n4 five 6\n", ""},
+      {"empty.xyz", "", "no valid points"},
+      {"limits.xyz", "-1e308 0 0\n1e308 0 0\n", "too large"},
+  };
+  for (const Case& c : cases) {
+    INFO(c.name);
+    std::string in = t.file(c.name, c.body);
+    std::string out = t.at(std::string(c.name) + ".ptz");
+    Run r = ptz("encode " + quote(in) + " -o " + quote(out));
+    CHECK(r.exit == 2);
+    CHECK(lines(r.err) == 1);
+    CHECK(r.err.find(c.says) != std::string::npos);
+    CHECK_FALSE(exists(out));
+  }
+  Run missing = ptz("encode " + quote(t.at("missing.ply")) + " -o " + quote(t.at("m.ptz")));
+  CHECK(missing.exit == 2);
+  CHECK(lines(missing.err) == 1);
+  Run dir = ptz("encode " + quote(t.path) + " -o " + quote(t.at("d.ptz")));
+  CHECK(dir.exit == 2);
+  CHECK(dir.err.find("directory") != std::string::npos);
+  for (const std::string& n : t.list()) CHECK(n.find(".tmp.") == std::string::npos);
+}
+
+TEST_CASE("cli: NaN and infinite points are dropped and counted in a warning", "[cli]") {
+  TempDir t;
+  Run none = ptz("encode " + quote(t.file("nan.xyz", "nan nan nan\ninf 0 0\n")) + " -o " + quote(t.at("nan.ptz")));
+  CHECK(none.exit == 2);
+  CHECK(none.err == "ptz: warning: " + t.at("nan.xyz") + ": dropped 2 points with NaN or infinite coordinates\n"
+                    "ptz: " + t.at("nan.xyz") + ": no valid points to encode\n");
+  std::string in = t.file("n.xyz", grid_xyz(10) + "nan 1 1\n1 inf 1\n");
+  Run r = ptz("encode " + quote(in) + " -o " + quote(t.at("n.ptz")));
+  CHECK(r.exit == 0);
+  CHECK(r.err.find("dropped 2 points") != std::string::npos);
+  Run info = ptz("info " + quote(t.at("n.ptz")));
+  CHECK(info.exit == 0);
+}
+
+TEST_CASE("cli: coordinates near the float limits still encode", "[cli]") {
+  TempDir t;
+  std::string in = t.file("f.xyz", "-3.4e38 0 0\n3.4e38 1 1\n0 0 0\n");
+  CHECK(ptz("encode " + quote(in) + " -o " + quote(t.at("f.ptz"))).exit == 0);
+  CHECK(ptz("decode " + quote(t.at("f.ptz")) + " -o " + quote(t.at("f.ply"))).exit == 0);
+}
+
+TEST_CASE("cli: a batch reports and skips a bad file and says so in its exit status", "[cli]") {
+  TempDir t;
+  std::string a = t.file("a.xyz", grid_xyz(12)), bad = t.file("bad.xyz", "1 2\n"), b = t.file("b.xyz", grid_xyz(9));
+  std::string out = t.path + "/out";
+  mkdir(out.c_str(), 0755);
+  Run r = ptz("encode -j 2 " + quote(a) + " " + quote(bad) + " " + quote(b) + " -d " + quote(out));
+  CHECK(r.exit == 2);
+  CHECK(r.err.find("bad.xyz") != std::string::npos);
+  CHECK(r.err.find("1 of 3 files failed") != std::string::npos);
+  CHECK(exists(out + "/a.ptz"));
+  CHECK(exists(out + "/b.ptz"));
+  CHECK_FALSE(exists(out + "/bad.ptz"));
+}
+
+TEST_CASE("cli: outputs are never clobbered without -f, nor left half-written", "[cli]") {
+  TempDir t;
+  std::string in = t.file("g.xyz", grid_xyz(10));
+  std::string out = t.file("g.ptz", "precious");
+  Run r = ptz("encode " + quote(in) + " -o " + quote(out));
+  CHECK(r.exit == 3);
+  CHECK(r.err.find("-f") != std::string::npos);
+  CHECK(slurp(out) == "precious");
+  CHECK(ptz("encode " + quote(in) + " -o " + quote(out) + " -f").exit == 0);
+  CHECK(slurp(out) != "precious");
+  // A corrupt .ptz decodes to nothing: no output file appears.
+  std::string bad = t.file("bad.ptz", slurp(out).substr(0, 40));
+  Run d = ptz("decode " + quote(bad) + " -o " + quote(t.at("bad.ply")));
+  CHECK(d.exit == 2);
+  CHECK_FALSE(exists(t.at("bad.ply")));
+  // An unwritable destination fails with exit 3 and leaves no temporary file.
+  Run w = ptz("encode " + quote(in) + " -o " + quote(t.at("no/such/dir/g.ptz")));
+  CHECK(w.exit == 3);
+  for (const std::string& n : t.list()) CHECK(n.find(".tmp.") == std::string::npos);
+}
+
+TEST_CASE("cli: usage errors exit 1", "[cli]") {
+  CHECK(ptz("").exit == 1);
+  CHECK(ptz("encode").exit == 1);
+  CHECK(ptz("encode x.xyz --bits 30").exit == 1);
+  CHECK(ptz("encode a.xyz b.xyz -o c.ptz").exit == 1);
+  CHECK(ptz("encode x.xyz --coder fancy").exit == 1);
+  CHECK(ptz("frobnicate").exit == 1);
+}
