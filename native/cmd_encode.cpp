@@ -31,7 +31,7 @@ std::string output_for(const EncodeArgs& a, const std::string& in) {
   return replace_extension(in, ".ptz");
 }
 
-void encode_one(const EncodeArgs& a, Job& job) {
+void encode_one(const EncodeArgs& a, uint64_t memory_limit, Job& job) {
   auto t0 = std::chrono::steady_clock::now();
   if (job.output != "-" && file_exists(job.output) && !a.force) {
     job.exit = kIoError;
@@ -54,6 +54,7 @@ void encode_one(const EncodeArgs& a, Job& job) {
   EncodeOptions opt;
   opt.bits = a.bits;
   opt.coder = a.coder;
+  opt.max_memory = memory_limit;
   std::vector<uint8_t> out;
   Status s = encode(points.xyz.data(), points.size(), opt, out, &job.stats);
   if (!s.ok()) { job.exit = kBadInput; job.error = job.input + ": " + s.message; return; }
@@ -131,6 +132,10 @@ int run_encode(const EncodeArgs& a) {
   }
   unsigned threads = a.threads > 0 ? unsigned(a.threads) : std::max(1u, std::thread::hardware_concurrency());
   threads = std::min<unsigned>(threads, unsigned(jobs.size()));
+  // Jobs running side by side share 80% of the machine's memory; a cloud that
+  // cannot fit fails up front with a clear message instead of thrashing.
+  const uint64_t physical = uint64_t(sysconf(_SC_PHYS_PAGES)) * uint64_t(sysconf(_SC_PAGESIZE));
+  const uint64_t memory_per_job = physical / 10 * 8 / threads;
   const bool progress = !a.say.quiet && !a.say.json && jobs.size() > 1 && isatty(STDERR_FILENO);
 
   std::mutex print;
@@ -138,7 +143,7 @@ int run_encode(const EncodeArgs& a) {
   size_t finished = 0;
   auto worker = [&] {
     for (size_t i; (i = next++) < jobs.size();) {
-      encode_one(a, jobs[i]);
+      encode_one(a, memory_per_job, jobs[i]);
       std::lock_guard<std::mutex> lock(print);
       ++finished;
       const Job& j = jobs[i];

@@ -125,6 +125,12 @@ TEST_CASE("encoder: refuses empty, non-finite and out-of-range input with a mess
   CHECK_FALSE(ptz::encode(fine.data(), 1, o, out).ok());
   o.bits = 22;
   CHECK_FALSE(ptz::encode(fine.data(), 1, o, out).ok());
+  o.bits = 12;
+  // Too many points: refused from the count alone, before the buffer is read.
+  CHECK_FALSE(ptz::encode(fine.data(), size_t(UINT32_MAX), o, out).ok());
+  o.max_memory = 1000 * ptz::kEncoderBytesPerPoint;
+  ptz::Status big = ptz::encode(fine.data(), 1001, o, out);
+  CHECK(big.message.find("memory limit") != std::string::npos);
   CHECK(out.empty());
 }
 

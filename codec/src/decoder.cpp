@@ -3,6 +3,7 @@
 // For each vertex, in depth-first order: its position (a root: coded directly or
 // from the previous root; any other vertex: parent + predicted edge + correction),
 // its extra copies, then the predictor symbols of its children up to T.
+#include <algorithm>
 #include <cmath>
 
 #include "chunk_models.h"
@@ -172,8 +173,12 @@ Status decode(const uint8_t* data, size_t size, Cloud& out, const DecodeLimits& 
   // Output plus, at worst, one stack frame per vertex (a tree that is a single path).
   if (h.points * 12 + h.unique_points * (sizeof(Frame) + 1) > limits.max_memory)
     return Status::error("decoding would need more memory than the limit");
+  // The header's count is not trusted with memory: reserve only what the file's
+  // size makes plausible (a point costs well over 1/64 of a byte unless it is a
+  // duplicate) and let the vector grow with the points actually decoded, so a
+  // short file that claims many points fails before it allocates much.
   std::vector<uint32_t> q;
-  q.reserve(size_t(h.points) * 3);
+  q.reserve(size_t(std::min<uint64_t>(h.points, uint64_t(size) * 64)) * 3);
   if (stats) *stats = DecodeStats{};
   const uint8_t* payload = data + layout.payload_offset;
   for (const ChunkEntry& c : layout.chunks) {

@@ -4,6 +4,7 @@
 //   -> B/L/R/F/T, geometry and duplicate streams -> container.
 #include <algorithm>
 #include <cmath>
+#include <new>
 
 #include "chunk_models.h"
 #include "container.h"
@@ -177,14 +178,18 @@ void write_streams(const UniquePoints& u, const Plan& plan, Coder coder, Context
 
 }  // namespace
 
-Status encode(const double* xyz, size_t count, const EncodeOptions& opt, std::vector<uint8_t>& out,
-              EncodeStats* stats_out) {
+Status encode_cloud(const double* xyz, size_t count, const EncodeOptions& opt, std::vector<uint8_t>& out,
+                    EncodeStats* stats_out) {
   out.clear();
   if (opt.coder != Coder::axial && opt.coder != Coder::radial && opt.coder != Coder::automatic)
     return Status::error("unknown correction coder");
   if (count == 0) return Status::error("no points to encode");
   if (count >= UINT32_MAX) return Status::error("too many points for one file (at most 4294967294)");
   if (!xyz) return Status::error("null point buffer");
+  if (opt.max_memory && uint64_t(count) * kEncoderBytesPerPoint > opt.max_memory)
+    return Status::error("too many points for the memory limit: encoding " + std::to_string(count) +
+                         " points needs about " + std::to_string(uint64_t(count) * kEncoderBytesPerPoint >> 20) +
+                         " MiB, the limit is " + std::to_string(opt.max_memory >> 20) + " MiB");
   Grid grid;
   if (std::string e = make_grid(xyz, count, opt.bits, grid); !e.empty()) return Status::error(e);
   UniquePoints u;
@@ -249,6 +254,17 @@ Status encode(const double* xyz, size_t count, const EncodeOptions& opt, std::ve
   st.total_bytes = out.size();
   if (stats_out) *stats_out = st;
   return Status::success();
+}
+
+// The encoder is native only, so it may use exceptions inside; none crosses the API.
+Status encode(const double* xyz, size_t count, const EncodeOptions& opt, std::vector<uint8_t>& out,
+              EncodeStats* stats) {
+  try {
+    return encode_cloud(xyz, count, opt, out, stats);
+  } catch (const std::bad_alloc&) {
+    out.clear();
+    return Status::error("out of memory while encoding " + std::to_string(count) + " points");
+  }
 }
 
 }  // namespace ptz

@@ -45,7 +45,14 @@ constexpr int kMaxBits = 21;
 struct EncodeOptions {
   int bits = 12;                      // bits per coordinate, kMinBits..kMaxBits
   Coder coder = Coder::automatic;     // automatic: encode both, keep the smaller
+  // Refuse, before allocating, clouds whose encoding would need more than this
+  // many bytes (0: no limit).  The estimate is kEncoderBytesPerPoint per point.
+  uint64_t max_memory = 0;
 };
+
+// Peak bytes the encoder allocates per input point (measured on regular scans,
+// see README), used for EncodeOptions::max_memory.
+constexpr uint64_t kEncoderBytesPerPoint = 480;
 
 // What the encoder measured; all sizes in bytes of the final file.
 struct EncodeStats {
