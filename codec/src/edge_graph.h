@@ -17,7 +17,10 @@
 
 namespace ptz {
 
-constexpr int kNeighbours = 16;
+// Measured on the shared scans: 8 neighbours compress better than 16 (the walks
+// stay on the nearest points) and halve the graph; 6 is marginally better still but
+// splits anisotropic scans into more parts.
+constexpr int kNeighbours = 8;
 
 struct EdgeGraph {
   // Symmetric adjacency in compressed rows: neighbours of v are
