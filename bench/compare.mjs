@@ -63,10 +63,32 @@ if (!fs.existsSync(WASM_JS) || !fs.existsSync(WASM_BIN)) missing.push(`${rel(WAS
 for (const c of ['draco_encoder', 'draco_decoder', 'gzip', 'brotli']) if (!which(c)) missing.push(c);
 if (missing.length) { console.error(`compare: missing ${missing.join(', ')}`); process.exit(1); }
 const notes = [];
+
+// Other people rebuild build/ptz while this runs: use a private copy, taken when the file is
+// stable, for the whole run.
+const SNAP_DIR = fs.mkdtempSync(path.join(os.tmpdir(), 'ptz-compare-bin-'));
+process.on('exit', () => fs.rmSync(SNAP_DIR, { recursive: true, force: true }));
+const PTZ = path.join(SNAP_DIR, 'ptz');
+const ptzSource = { path: rel(ptzBin()) };
+for (let attempt = 0; ; attempt++) {
+  try {
+    const before = fs.statSync(ptzBin());
+    fs.copyFileSync(ptzBin(), PTZ);
+    fs.chmodSync(PTZ, 0o755);
+    const ok = spawnSync(PTZ, ['--version']).status === 0;
+    const after = fs.statSync(ptzBin());
+    if (ok && before.mtimeMs === after.mtimeMs && before.size === after.size && Date.now() - after.mtimeMs > 2000) {
+      ptzSource.mtime = new Date(after.mtimeMs).toISOString();
+      break;
+    }
+  } catch { /* being rewritten */ }
+  if (attempt >= 60) { console.error(`compare: ${rel(ptzBin())} keeps changing; try again later`); process.exit(1); }
+  spawnSync('sleep', ['1']);
+}
 const haveTime = fs.existsSync(TIME);
 if (!haveTime) notes.push(`${TIME} missing (Debian package "time"): peak memory is VmHWM polled from /proc/PID/status every ~1 ms, a lower bound`);
 {
-  const bin = fs.statSync(ptzBin()).mtimeMs;
+  const bin = Date.parse(ptzSource.mtime);
   if (fs.statSync(WASM_BIN).mtimeMs < bin) notes.push(`${rel(WASM_BIN)} is older than ${rel(ptzBin())} (each model's WASM grid is compared with the native raw grid; a mismatch is listed here)`);
 }
 
@@ -147,7 +169,7 @@ async function measured(cmd, argv, tmp) {
 }
 
 function ptzEncode(src, out, coder, tmp) {
-  return measured(ptzBin(), ['encode', src, '-o', out, '-b', String(BITS), '--coder', coder, '-j', '1', '-f', '--json'], tmp)
+  return measured(PTZ, ['encode', src, '-o', out, '-b', String(BITS), '--coder', coder, '-j', '1', '-f', '--json'], tmp)
     .then((r) => {
       const j = JSON.parse(r.stdout)[0];
       if (!j.ok) throw new Error(`ptz encode ${src}: ${j.error}`);
@@ -163,7 +185,7 @@ async function dracoEncode(ply, out, cl, tmp) {
 }
 
 function ptzNativeDecode(file, n, tmpPly) {
-  const r = run(ptzBin(), ['decode', file, '-f', '-o', tmpPly, '--runs', String(n)]);
+  const r = run(PTZ, ['decode', file, '-f', '-o', tmpPly, '--runs', String(n)]);
   const m = /: (\d+) points in ([\d.]+) ms/.exec(r.stderr);
   if (!m) throw new Error(`ptz decode ${file}: no timing in "${r.stderr.trim()}"`);
   return { points: Number(m[1]), ms: Number(m[2]) };
@@ -177,8 +199,13 @@ function dracoNativeDecode(file, tmpPly) {
 }
 
 // ---- WASM decoders -------------------------------------------------------------------------
+// The emscripten glues add process listeners that rethrow (printing the whole minified glue);
+// drop them so that errors here read normally.
+const LISTENED = ['uncaughtException', 'unhandledRejection'];
+const listenersBefore = LISTENED.map((e) => process.listeners(e));
 const ptzWasm = await loadDecoder();
 const draco = await createRequire(import.meta.url)('draco3d').createDecoderModule({});
+LISTENED.forEach((e, i) => { for (const l of process.listeners(e)) if (!listenersBefore[i].includes(l)) process.removeListener(e, l); });
 
 function ptzWasmOnce(bytes) {
   const t0 = performance.now();
@@ -220,7 +247,7 @@ function wasmGridMatches(bytes, grid32) {
 const cpuModel = (/^model name\s*:\s*(.*)$/m.exec(fs.readFileSync('/proc/cpuinfo', 'utf8')) || [])[1] ?? os.cpus()[0]?.model;
 const machine = {
   nproc: Number(run('nproc', []).stdout.toString().trim()), arch: run('uname', ['-m']).stdout.toString().trim(), cpuModel,
-  node: process.version, ptz: run(ptzBin(), ['--version']).stdout.toString().trim(),
+  node: process.version, ptz: run(PTZ, ['--version']).stdout.toString().trim(), ptzBinary: ptzSource,
 };
 const started = new Date();
 const loadBefore = os.loadavg().map((x) => +x.toFixed(2));
@@ -229,7 +256,7 @@ const loadBefore = os.loadavg().map((x) => +x.toFixed(2));
 const baseTmp = fs.mkdtempSync(path.join(os.tmpdir(), 'ptz-compare-'));
 const baseline = {};
 try {
-  baseline.ptz = (await measured(ptzBin(), ['--version'], baseTmp)).maxRss;
+  baseline.ptz = (await measured(PTZ, ['--version'], baseTmp)).maxRss;
   const emptyPly = path.join(baseTmp, 'one.ply');
   fs.writeFileSync(emptyPly, Buffer.concat([Buffer.from('ply\nformat binary_little_endian 1.0\nelement vertex 1\n' +
     'property float x\nproperty float y\nproperty float z\nend_header\n', 'latin1'), Buffer.alloc(12)]));
@@ -251,12 +278,12 @@ for (const { name, src, set } of inputs) {
     for (const c of ['axial', 'radial']) if (row.ptz[c].points !== N) throw new Error(`${name}: ${c} encoded ${row.ptz[c].points} points, auto ${N}`);
     row.N = N;
     if (row.ptz.auto.warning) row.warning = row.ptz.auto.warning;
-    const info = JSON.parse(run(ptzBin(), ['info', '--json', t('auto.ptz')]).stdout.toString())[0];
+    const info = JSON.parse(run(PTZ, ['info', '--json', t('auto.ptz')]).stdout.toString())[0];
     row.ptz.streams = { coder: info.coder, tree_bpp: info.tree_bpp, geometry_bpp: info.geometry_bpp, duplicate_bpp: info.duplicate_bpp,
       unique_points: info.unique_points, parts: info.parts };
 
     // Raw grid -> uint16 -> gzip / brotli; decoded PLY -> float32 PLY for Draco.
-    run(ptzBin(), ['decode', t('auto.ptz'), '--raw-grid', t('grid32.bin'), '-f', '-o', t('dec.ply'), '-q']);
+    run(PTZ, ['decode', t('auto.ptz'), '--raw-grid', t('grid32.bin'), '-f', '-o', t('dec.ply'), '-q']);
     const g = fs.readFileSync(t('grid32.bin'));
     const grid32 = new Uint32Array(g.buffer, g.byteOffset, g.byteLength / 4);
     if (grid32.length !== 3 * N) throw new Error(`${name}: raw grid has ${grid32.length / 3} points, encode reported ${N}`);
@@ -370,7 +397,7 @@ const mark = (r, q, key) => (q && q.N !== r.N ? `${f(q.bpp)}†` : f(r.bpp[key])
 const lines = [];
 lines.push(`# ptz vs Draco / G-PCC / gzip / brotli, ${BITS} bits per coordinate`);
 lines.push('');
-lines.push(`machine: ${machine.nproc} CPUs (nproc), ${machine.arch}, ${machine.cpuModel}; Node ${machine.node}; ${machine.ptz}; ` +
+lines.push(`machine: ${machine.nproc} CPUs (nproc), ${machine.arch}, ${machine.cpuModel}; Node ${machine.node}; ${machine.ptz} (${ptzSource.path} of ${ptzSource.mtime}); ` +
   `date ${started.toISOString()}; load average (1/5/15 min) before ${loadBefore.join(' ')}, after ${loadAfter.join(' ')}; ` +
   `${seconds.toFixed(0)} s.`);
 lines.push(`Speed figures are noisy (shared machine, one run of this script): compare only ratios within the run. ` +

@@ -6,8 +6,8 @@
 //   node bench/decode_speed.mjs [--runs 7] [--warmup 2] [--no-browser]
 //
 // What each column times:
-//   native   `build/ptz decode` (or $PTZ); the ms it prints on stderr, measured inside the process
-//            around ptz::decode() alone (bytes -> grid coordinates; no file I/O, no PLY writing).
+//   native   `build/ptz decode --runs 3` (or $PTZ); the median ms it prints on stderr, measured inside
+//            the process around ptz::decode() alone (bytes -> grid coordinates; no file I/O): warm.
 //   Node     web/lib/ptz_decoder.{js,wasm} in this process: decodeQuantized(bytes) alone, i.e. the
 //            same bytes -> grid work as native (plus the embind copy of the input and one bounds
 //            pass), no copy out of wasm memory; release() is called outside the timed region.
@@ -75,9 +75,12 @@ const warnings = [];
 const tmp = fs.mkdtempSync(path.join(os.tmpdir(), 'ptz-decode-speed-'));
 const tmpPly = path.join(tmp, 'out.ply');
 
-/** One `ptz decode` process; returns {points, ms} parsed from its stderr line. */
-function nativeOnce(file) {
-  const r = spawnSync(ptzBin(), ['decode', file, '-f', '-o', tmpPly], { encoding: 'utf8', maxBuffer: 1 << 20 });
+/** One `ptz decode` process; returns {points, ms} parsed from its stderr line.  With
+ *  inProcess > 1 the process decodes that many times and prints the median, i.e. a warm
+ *  decode like the long-lived wasm instance's; with 1 it is a cold first decode. */
+function nativeOnce(file, inProcess = 3) {
+  const r = spawnSync(ptzBin(), ['decode', file, '-f', '--raw-grid', tmpPly, '--runs', String(inProcess)],
+                      { encoding: 'utf8', maxBuffer: 1 << 20 });
   if (r.error) throw r.error;
   const m = /: (\d+) points in ([\d.]+) ms/.exec(r.stderr);
   if (r.status !== 0 || !m) throw new Error(`${rel(ptzBin())} decode ${rel(file)} failed (exit ${r.status}): ${r.stderr.trim()}`);
@@ -151,21 +154,23 @@ try {
   for (const file of files) {
     const name = path.basename(file, '.ptz');
     const bytes = new Uint8Array(fs.readFileSync(file));
-    const times = { native: [], node: [], nodeAsWorker: [], nodeCold: [] };
+    const times = { native: [], nativeCold: [], node: [], nodeAsWorker: [], nodeCold: [] };
     let points;
     for (let i = 0; i < warmup + runs; i++) {
-      const n = nativeOnce(file), w = nodeOnce(bytes), v = nodeAsWorkerOnce(bytes), c = await nodeColdOnce(bytes);
+      const n = nativeOnce(file), nc = nativeOnce(file, 1);
+      const w = nodeOnce(bytes), v = nodeAsWorkerOnce(bytes), c = await nodeColdOnce(bytes);
       if (n.points !== w.points || v.points !== w.points || c.points !== w.points) {
         throw new Error(`${name}: native decoded ${n.points} points, WASM ${w.points} / ${v.points} / ${c.points}`);
       }
       points = n.points;
       if (i >= warmup) {
-        times.native.push(n.ms); times.node.push(w.ms); times.nodeAsWorker.push(v.ms); times.nodeCold.push(c.ms);
+        times.native.push(n.ms); times.nativeCold.push(nc.ms); times.node.push(w.ms); times.nodeAsWorker.push(v.ms); times.nodeCold.push(c.ms);
       }
     }
     const row = {
       name, file: rel(file), bytes: bytes.length, points,
-      native: summarise(points, times.native), node: summarise(points, times.node),
+      native: summarise(points, times.native), nativeCold: summarise(points, times.nativeCold),
+      node: summarise(points, times.node),
       nodeAsWorker: summarise(points, times.nodeAsWorker), nodeCold: summarise(points, times.nodeCold),
     };
     rows.push(row);
@@ -219,7 +224,7 @@ const ratio = (a, b) => (a && b ? +(a / b).toFixed(3) : null);
 for (const r of rows) {
   r.nodeVsNative = ratio(r.node.mpps, r.native.mpps);
   r.browserVsNative = ratio(r.browser?.mpps, r.native.mpps);
-  r.nodeColdVsNative = ratio(r.nodeCold.mpps, r.native.mpps);
+  r.nodeColdVsNative = ratio(r.nodeCold.mpps, r.nativeCold.mpps);
 }
 const allPoints = rows.reduce((s, r) => s + r.points, 0);
 const total = (key) => {
@@ -227,8 +232,8 @@ const total = (key) => {
   const ms = rows.reduce((s, r) => s + r[key].medianMs, 0);
   return { medianMs: +ms.toFixed(3), mpps: +(allPoints / ms / 1000).toFixed(3) };
 };
-const totals = { points: allPoints, native: total('native'), node: total('node'), nodeAsWorker: total('nodeAsWorker'), nodeCold: total('nodeCold'), browser: total('browser') };
-totals.nodeColdVsNative = ratio(totals.nodeCold?.mpps, totals.native?.mpps);
+const totals = { points: allPoints, native: total('native'), nativeCold: total('nativeCold'), node: total('node'), nodeAsWorker: total('nodeAsWorker'), nodeCold: total('nodeCold'), browser: total('browser') };
+totals.nodeColdVsNative = ratio(totals.nodeCold?.mpps, totals.nativeCold?.mpps);
 totals.nodeVsNative = ratio(totals.node?.mpps, totals.native?.mpps);
 totals.browserVsNative = ratio(totals.browser?.mpps, totals.native?.mpps);
 totals.browserVsNodeAsWorker = ratio(totals.browser?.mpps, totals.nodeAsWorker?.mpps);
@@ -254,8 +259,8 @@ const lines = [
   '',
   '| model | native Mpt/s | Node WASM fresh-instance Mpt/s | fresh/native |',
   '|---|---:|---:|---:|',
-  ...rows.map((r) => `| ${r.name} | ${f(r.native.mpps)} | ${f(r.nodeCold.mpps)} | ${f(r.nodeColdVsNative)} |`),
-  `| **total** | ${f(totals.native?.mpps)} | ${f(totals.nodeCold?.mpps)} | ${f(totals.nodeColdVsNative)} |`,
+  ...rows.map((r) => `| ${r.name} | ${f(r.nativeCold.mpps)} | ${f(r.nodeCold.mpps)} | ${f(r.nodeColdVsNative)} |`),
+  `| **total** | ${f(totals.nativeCold?.mpps)} | ${f(totals.nodeCold?.mpps)} | ${f(totals.nodeColdVsNative)} |`,
   '',
   `load average (1/5/15 min): start ${loadAvg.start.join(' ')}, after native+Node ${loadAvg.afterNative.join(' ')}` +
     (loadAvg.afterBrowser ? `, after browser ${loadAvg.afterBrowser.join(' ')}` : '') + `; ${os.cpus().length} CPUs.`,
@@ -266,7 +271,7 @@ console.log(lines.join('\n'));
 const result = {
   generated: new Date().toISOString(), runs, warmup,
   host: { cpus: os.cpus().length, cpuModel: os.cpus()[0]?.model, loadAvg },
-  native: { bin: rel(ptzBin()), timed: 'ptz::decode() inside the process (ms printed on stderr, 0.1 ms resolution)' },
+  native: { bin: rel(ptzBin()), timed: 'ptz::decode() inside the process (ms printed on stderr, 0.1 ms resolution): native = median of 3 decodes in one process (warm), nativeCold = the first decode of a fresh process' },
   node: { version: process.version, ptzVersion: ptz.version(), timed: 'decodeQuantized(bytes) only, no copy out; nodeAsWorker = decode() + positions.slice() + release(); ' +
     'nodeCold = first decodeQuantized() in a fresh instance of the same compiled module' },
   browser: browserInfo && { ...browserInfo, timed: 'ptz.worker.js bench: decode() + positions.slice() + release() per run' },
