@@ -31,13 +31,19 @@ std::string output_for(const EncodeArgs& a, const std::string& in) {
   return replace_extension(in, ".ptz");
 }
 
-void encode_one(const EncodeArgs& a, uint64_t memory_limit, Job& job) {
+// A one-line status on a terminal for a single long file ("bunny.ply: encoding...").
+void show_stage(bool on, const Job& job, const char* stage) {
+  if (on) std::fprintf(stderr, "\r\033[K%s: %s...", job.input.c_str(), stage);
+}
+
+void encode_one(const EncodeArgs& a, uint64_t memory_limit, bool stages, Job& job) {
   auto t0 = std::chrono::steady_clock::now();
   if (job.output != "-" && file_exists(job.output) && !a.force) {
     job.exit = kIoError;
     job.error = job.output + ": already exists (use -f to overwrite)";
     return;
   }
+  show_stage(stages, job, "reading");
   io::PointSet points;
   std::string err;
   bool ok;
@@ -56,11 +62,13 @@ void encode_one(const EncodeArgs& a, uint64_t memory_limit, Job& job) {
   opt.coder = a.coder;
   opt.max_memory = memory_limit;
   std::vector<uint8_t> out;
+  show_stage(stages, job, "encoding");
   Status s = encode(points.xyz.data(), points.size(), opt, out, &job.stats);
   if (!s.ok()) { job.exit = kBadInput; job.error = job.input + ": " + s.message; return; }
   Header h;
   read_header(out.data(), out.size(), h);
   job.step = h.step;
+  show_stage(stages, job, "writing");
   if (!write_file_atomic(job.output, out, err)) { job.exit = kIoError; job.error = err; return; }
   job.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
@@ -136,18 +144,20 @@ int run_encode(const EncodeArgs& a) {
   // cannot fit fails up front with a clear message instead of thrashing.
   const uint64_t physical = uint64_t(sysconf(_SC_PHYS_PAGES)) * uint64_t(sysconf(_SC_PAGESIZE));
   const uint64_t memory_per_job = physical / 10 * 8 / threads;
-  const bool progress = !a.say.quiet && !a.say.json && jobs.size() > 1 && isatty(STDERR_FILENO);
+  const bool terminal = !a.say.quiet && !a.say.json && isatty(STDERR_FILENO);
+  const bool progress = terminal && jobs.size() > 1;  // "[3/120] encoding..." between files
+  const bool stages = terminal && jobs.size() == 1;   // "name: encoding..." within one file
 
   std::mutex print;
   std::atomic<size_t> next{0};
   size_t finished = 0;
   auto worker = [&] {
     for (size_t i; (i = next++) < jobs.size();) {
-      encode_one(a, memory_per_job, jobs[i]);
+      encode_one(a, memory_per_job, stages, jobs[i]);
       std::lock_guard<std::mutex> lock(print);
       ++finished;
       const Job& j = jobs[i];
-      if (progress) std::fprintf(stderr, "\r\033[K");
+      if (progress || stages) std::fprintf(stderr, "\r\033[K");
       if (!j.warning.empty() && !a.say.quiet) std::fprintf(stderr, "ptz: warning: %s\n", j.warning.c_str());
       if (j.exit != kOk) std::fprintf(stderr, "ptz: %s\n", j.error.c_str());
       else if (!a.say.quiet && !a.say.json) {
