@@ -89,7 +89,7 @@ const haveTime = fs.existsSync(TIME);
 if (!haveTime) notes.push(`${TIME} missing (Debian package "time"): peak memory is VmHWM polled from /proc/PID/status every ~1 ms, a lower bound`);
 {
   const bin = Date.parse(ptzSource.mtime);
-  if (fs.statSync(WASM_BIN).mtimeMs < bin) notes.push(`${rel(WASM_BIN)} is older than ${rel(ptzBin())} (each model's WASM grid is compared with the native raw grid; a mismatch is listed here)`);
+  if (fs.statSync(WASM_BIN).mtimeMs < bin) notes.push(`${rel(WASM_BIN)} is older than ${rel(ptzBin())}`);
 }
 
 // ---- inputs --------------------------------------------------------------------------------
@@ -485,6 +485,7 @@ if (generic.length) {
 }
 const warnings = [
   ...notes,
+  ...(rows.every((r) => r.wasmGridMatchesNative) ? ['WASM decodeQuantized grid = native raw grid on every model'] : []),
   ...rows.filter((r) => !r.wasmGridMatchesNative).map((r) => `${r.name}: WASM decodeQuantized grid differs from the native raw grid (stale web/lib? sh wasm/build.sh)`),
   ...rows.filter((r) => r.ptzF32.bytes !== r.ptz.auto.bytes).map((r) => `${r.name}: ptz auto of the float32 PLY is ${r.ptzF32.bytes} bytes, of the source ${r.ptz.auto.bytes} (encode-speed input differs slightly)`),
   ...rows.filter((r) => r.warning).map((r) => r.warning.replace(path.resolve(ROOT, '..') + '/', '../')),

@@ -2,8 +2,9 @@
 # The whole test suite, from a fresh machine: installs what it needs, builds the
 # native tool, the tests and the WebAssembly decoder, then runs
 #   1. the Catch2 tests under ctest (codec stages, round trips, hostile input, readers),
-#   2. the Node and headless-Chromium tests (WASM = native bit for bit, viewer, loader, speed page),
-#   3. the sanitizer and fuzzing runs when their scripts are present.
+#   2. the same Catch2 suite built with ASan + UBSan,
+#   3. a bounded libFuzzer run on the decoder (FUZZ_SECONDS, default 60) and its regressions,
+#   4. the Node and headless-Chromium tests.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
@@ -12,6 +13,12 @@ cmake --build build -j"$(nproc)"
 
 echo "== native tests (ctest)"
 (cd build && ctest --output-on-failure -j"$(nproc)")
+
+echo "== the native suite again under AddressSanitizer + UndefinedBehaviorSanitizer"
+bash scripts/sanitize.sh
+
+echo "== fuzzing the decoder for ${FUZZ_SECONDS:-60} s, then replaying every past crash"
+bash scripts/fuzz.sh
 
 echo "== WebAssembly, viewer and loader tests (node --test)"
 PTZ=build/ptz sh tools/test-web.sh

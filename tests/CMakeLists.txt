@@ -7,6 +7,7 @@ target_include_directories(ptz_tests PRIVATE ${CMAKE_SOURCE_DIR}/codec/src)
 target_compile_definitions(ptz_tests PRIVATE
   PTZ_SHARED_MODELS="${CMAKE_SOURCE_DIR}/../shared/models"
   PTZ_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
-  PTZ_CLI="$<TARGET_FILE:ptz>")
+  PTZ_CLI="$<TARGET_FILE:ptz>"
+  PTZ_FUZZ_REGRESSIONS="${CMAKE_CURRENT_SOURCE_DIR}/fuzz/regressions")
 add_dependencies(ptz_tests ptz)
 catch_discover_tests(ptz_tests WORKING_DIRECTORY ${CMAKE_BINARY_DIR})

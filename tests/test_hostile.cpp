@@ -2,7 +2,10 @@
 // crash, an out-of-bounds access or an unbounded allocation.
 #include <catch2/catch.hpp>
 
+#include <dirent.h>
+
 #include <cstring>
+#include <fstream>
 #include <random>
 
 #include "checksum.h"
@@ -106,4 +109,23 @@ TEST_CASE("decoder: the point limit is enforced before decoding", "[hostile]") {
   limits.max_points = 1 << 20;
   limits.max_memory = 100;
   CHECK_FALSE(ptz::decode(f.data(), f.size(), c, limits).ok());
+}
+
+TEST_CASE("decoder: every input the fuzzer ever crashed on now fails cleanly", "[hostile][fuzz]") {
+  DIR* dir = opendir(PTZ_FUZZ_REGRESSIONS);
+  REQUIRE(dir != nullptr);
+  int replayed = 0;
+  while (dirent* e = readdir(dir)) {
+    std::string name = e->d_name;
+    if (name.size() < 4 || name.substr(name.size() - 4) != ".ptz") continue;
+    std::ifstream f(std::string(PTZ_FUZZ_REGRESSIONS) + "/" + name, std::ios::binary);
+    std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(f)), {});
+    ptz::Cloud c;
+    INFO(name);
+    CHECK_FALSE(ptz::decode(bytes.data(), bytes.size(), c).ok());
+    CHECK(c.q.empty());
+    ++replayed;
+  }
+  closedir(dir);
+  CHECK(replayed >= 2);
 }

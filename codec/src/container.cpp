@@ -89,7 +89,8 @@ Status read_container(const uint8_t* data, size_t size, FileLayout& L) {
     c.geometry_bytes = t.u32();
     c.duplicate_bytes = t.u32();
     t.u32();
-    if (c.unique_points > c.points || c.parts > c.unique_points || (c.points && !c.parts))
+    if (c.points == 0) return Status::error("corrupt chunk table: empty chunk");
+    if (c.unique_points > c.points || c.parts > c.unique_points || !c.parts)
       return Status::error("corrupt chunk table: inconsistent point counts");
     if (c.points > c.unique_points && !(L.flags & kFlagDuplicates))
       return Status::error("corrupt chunk table: duplicates without a duplicate stream");

@@ -127,7 +127,14 @@ Vec3i RadialCoder::decode(RangeDecoder& rc, const CorrectionContext& ctx) {
   uint32_t r = length_[ctx.predictor][rich_ ? ctx.parent_class : 0].decode(rc);
   if (r > uint32_t(kRadialMaxShell)) {
     Vec3i c = escape_.decode(rc, ctx);
-    if (rounded_length(c) != r) rc.invalid = true;
+    // A real correction spans at most the 2^21 grid twice over; anything larger is
+    // corrupt (and would overflow the squared length below).
+    constexpr int32_t kMax = 1 << 23;
+    if (c.x > kMax || c.x < -kMax || c.y > kMax || c.y < -kMax || c.z > kMax || c.z < -kMax ||
+        rounded_length(c) != r) {
+      rc.invalid = true;
+      return Vec3i{};
+    }
     return c;
   }
   const auto& s = shells::shell(r);

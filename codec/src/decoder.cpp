@@ -5,6 +5,7 @@
 // its extra copies, then the predictor symbols of its children up to T.
 #include <algorithm>
 #include <cmath>
+#include <memory>
 
 #include "chunk_models.h"
 #include "container.h"
@@ -182,8 +183,10 @@ Status decode(const uint8_t* data, size_t size, Cloud& out, const DecodeLimits& 
   if (stats) *stats = DecodeStats{};
   const uint8_t* payload = data + layout.payload_offset;
   for (const ChunkEntry& c : layout.chunks) {
-    ChunkDecoder dec(c, payload, h.coder, h.contexts, h.bits, q, stats);
-    if (Status s = dec.run(); !s.ok()) return s;
+    // The models are large (about 140 KB): keep them off the stack, which is small in
+    // WebAssembly builds.
+    auto dec = std::make_unique<ChunkDecoder>(c, payload, h.coder, h.contexts, h.bits, q, stats);
+    if (Status s = dec->run(); !s.ok()) return s;
     payload += size_t(c.tree_bytes) + c.geometry_bytes + c.duplicate_bytes;
   }
   out.header = h;

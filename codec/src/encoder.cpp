@@ -4,6 +4,7 @@
 //   -> B/L/R/F/T, geometry and duplicate streams -> container.
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <new>
 
 #include "chunk_models.h"
@@ -138,7 +139,8 @@ void write_streams(const UniquePoints& u, const Plan& plan, Coder coder, Context
                    std::vector<std::vector<uint8_t>>& streams) {
   streams.assign(3, {});
   RangeEncoder tree(streams[0]), geom(streams[1]), dup(streams[2]);
-  ChunkModels m(contexts);
+  auto models = std::make_unique<ChunkModels>(contexts);  // large: not on the stack
+  ChunkModels& m = *models;
   const bool has_dups = std::any_of(u.extra.begin(), u.extra.end(), [](uint32_t e) { return e != 0; });
   uint32_t prev_extra = 0;
   Vec3i prev_root{};
