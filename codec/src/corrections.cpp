@@ -28,23 +28,36 @@ namespace {
 std::array<std::vector<Entry>, kRadialMaxShell + 1> g_shells;
 std::array<std::once_flag, kRadialMaxShell + 1> g_built;
 
+// floor(sqrt(v)) for every v a shell can ask about (v <= 2 * 64^2 + 64).
+constexpr int kMaxSquare = kRadialMaxShell * kRadialMaxShell + kRadialMaxShell;
+const std::array<uint8_t, kMaxSquare + 1>& small_sqrt() {
+  static const std::array<uint8_t, kMaxSquare + 1> table = [] {
+    std::array<uint8_t, kMaxSquare + 1> t{};
+    for (int v = 0, r = 0; v <= kMaxSquare; ++v) { while ((r + 1) * (r + 1) <= v) ++r; t[v] = uint8_t(r); }
+    return t;
+  }();
+  return table;
+}
+
 void build(uint32_t r) {
   std::vector<Entry>& out = g_shells[r];
-  const int64_t R = r;
+  out.reserve(size_t(12.6 * r * r * 1.05) + 8);  // about 4 pi r^2 vectors
+  const auto& isqrt = small_sqrt();
+  const int R = int(r);
   // |c|^2 in [lo, hi] is exactly "rounds to r".
-  const int64_t lo = R == 0 ? 0 : R * R - R + 1, hi = R * R + R;
-  for (int64_t x = -R; x <= R; ++x)
-    for (int64_t y = -R; y <= R; ++y) {
-      int64_t t = x * x + y * y;
+  const int lo = R == 0 ? 0 : R * R - R + 1, hi = R * R + R;
+  for (int x = -R; x <= R; ++x)
+    for (int y = -R; y <= R; ++y) {
+      const int t = x * x + y * y;
       if (t > hi) continue;
-      int64_t zlo2 = std::max<int64_t>(0, lo - t), zhi2 = hi - t;
-      int64_t a = isqrt_floor(zlo2);
+      const int zlo2 = lo > t ? lo - t : 0, zhi2 = hi - t;
+      int a = isqrt[zlo2];
       if (a * a < zlo2) ++a;  // ceil
-      int64_t b = isqrt_floor(zhi2);
+      const int b = isqrt[zhi2];
       if (a > b) continue;
-      for (int64_t z = -b; z <= -a; ++z) if (z != 0) out.push_back({int8_t(x), int8_t(y), int8_t(z)});
+      for (int z = -b; z <= -a; ++z) if (z != 0) out.push_back({int8_t(x), int8_t(y), int8_t(z)});
       if (a == 0) out.push_back({int8_t(x), int8_t(y), 0});
-      for (int64_t z = std::max<int64_t>(a, 1); z <= b; ++z) out.push_back({int8_t(x), int8_t(y), int8_t(z)});
+      for (int z = a > 1 ? a : 1; z <= b; ++z) out.push_back({int8_t(x), int8_t(y), int8_t(z)});
     }
 }
 }  // namespace
