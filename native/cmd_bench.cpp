@@ -21,7 +21,7 @@ double seconds_since(Clock::time_point t) { return std::chrono::duration<double>
 
 double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
-  return v.empty() ? 0 : v[v.size() / 2];
+  return v.empty() ? 0 : v[(v.size() - 1) / 2];  // lower middle for even counts
 }
 
 // model name -> column -> value, from ../shared/paper-table.tsv

@@ -37,7 +37,7 @@ int run_decode(const DecodeArgs& a) {
     if (!s.ok()) { std::fprintf(stderr, "ptz: %s: %s\n", a.input.c_str(), s.message.c_str()); return kBadInput; }
   }
   std::sort(times.begin(), times.end());
-  const double ms = times[times.size() / 2];
+  const double ms = times[(times.size() - 1) / 2];  // lower middle: from two runs on, not the cold first one
 
   if (!a.raw_grid.empty()) {
     std::vector<uint8_t> raw(cloud.q.size() * 4);
