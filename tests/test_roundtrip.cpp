@@ -57,6 +57,17 @@ TEST_CASE("round trip: every bit depth from 4 to 21", "[roundtrip]") {
   }
 }
 
+TEST_CASE("round trip: more points than a coarse grid has cells become counted duplicates", "[roundtrip]") {
+  Points p = random_noise(30000);
+  ptz::EncodeStats st;
+  std::vector<uint8_t> f = encode_or_fail(p, ptz::Coder::automatic, 4, &st);
+  CHECK(st.unique_points <= 16 * 16 * 16);
+  CHECK(st.points == 30000);
+  ptz::Cloud c;
+  REQUIRE(ptz::decode(f.data(), f.size(), c).ok());
+  CHECK(decoded_grid(c) == expected_grid(p, c.header));
+}
+
 TEST_CASE("round trip: automatic coder keeps the smaller of axial and radial", "[roundtrip]") {
   Points p = random_sphere(4000);
   ptz::EncodeStats st;
