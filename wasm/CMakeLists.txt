@@ -22,7 +22,9 @@ target_link_options(ptz_wasm PRIVATE
   "SHELL:-s EXPORT_NAME=PTZModule"
   "SHELL:-s ALLOW_MEMORY_GROWTH=1"
   "SHELL:-s ENVIRONMENT=web,worker,node"
-  "SHELL:-s FILESYSTEM=0")
+  "SHELL:-s FILESYSTEM=0"
+  "SHELL:--post-js ${CMAKE_CURRENT_SOURCE_DIR}/post.js")
+set_property(TARGET ptz_wasm APPEND PROPERTY LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/post.js)
 set_target_properties(ptz_wasm PROPERTIES
   OUTPUT_NAME ptz_decoder
   SUFFIX ".js"

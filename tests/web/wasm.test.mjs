@@ -19,7 +19,7 @@ const largest = () => files.reduce((a, b) => (fs.statSync(a).size >= fs.statSync
 
 test('version() and the exported functions', () => {
   assert.match(m.version(), /^\d+\.\d+\.\d+/);
-  for (const f of ['decode', 'decodeQuantized', 'readHeader', 'release', 'version', 'heapBytes']) {
+  for (const f of ['decode', 'decodeOrThrow', 'decodeQuantized', 'readHeader', 'release', 'version', 'heapBytes']) {
     assert.equal(typeof m[f], 'function', f);
   }
 });
@@ -129,6 +129,24 @@ test('truncated, corrupted and foreign bytes give an error message, and the modu
   const r = m.decode(good);
   assert.equal(r.error, undefined, r.error);
   m.release();
+});
+
+test('decodeOrThrow(): own positions on success, a JS Error with the codec message on corrupt input', () => {
+  const file = largest();
+  const bytes = read(file);
+  const r = m.decodeOrThrow(bytes);
+  assert.equal(r.count, findPoints(nativeInfo(file)));
+  assert.equal(r.positions.length, 3 * r.count);
+  assert.ok(!(r.positions.buffer instanceof WebAssembly.Memory));
+  assert.notEqual(r.positions.buffer, m.HEAPU8.buffer);   // a copy, safe to keep or transfer
+  assert.equal(typeof r.bits, 'number');
+  assert.equal(r.origin.length, 3);
+  assert.ok(r.step > 0);
+  const broken = bytes.slice();
+  broken[broken.length >> 1] ^= 0x55;
+  assert.throws(() => m.decodeOrThrow(broken), (e) => e instanceof Error && /checksum/.test(e.message));
+  assert.throws(() => m.decodeOrThrow(bytes.subarray(0, 30)), (e) => e instanceof Error && /ptz: /.test(e.message));
+  assert.equal(m.decodeOrThrow(bytes).count, r.count);   // still works afterwards
 });
 
 test('200 decodes in a row keep the wasm heap bounded', () => {
