@@ -164,6 +164,11 @@ Status read_header(const uint8_t* data, size_t size, Header& out) {
 }
 
 Status decode(const uint8_t* data, size_t size, Cloud& out, const DecodeLimits& limits, DecodeStats* stats) {
+  // A caller decoding file after file into one Cloud keeps its buffer (no new pages
+  // to fault in); whatever happens, `out` is empty unless the decode succeeds.
+  std::vector<uint32_t> q;
+  q.swap(out.q);
+  q.clear();
   out = Cloud{};
   FileLayout layout;
   if (Status s = read_container(data, size, layout); !s.ok()) return s;
@@ -178,7 +183,6 @@ Status decode(const uint8_t* data, size_t size, Cloud& out, const DecodeLimits& 
   // size makes plausible (a point costs well over 1/64 of a byte unless it is a
   // duplicate) and let the vector grow with the points actually decoded, so a
   // short file that claims many points fails before it allocates much.
-  std::vector<uint32_t> q;
   q.reserve(size_t(std::min<uint64_t>(h.points, uint64_t(size) * 64)) * 3);
   if (stats) *stats = DecodeStats{};
   const uint8_t* payload = data + layout.payload_offset;

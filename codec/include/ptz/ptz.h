@@ -105,6 +105,8 @@ struct DecodeStats {
 };
 
 Status read_header(const uint8_t* data, size_t size, Header& out);
+// Decodes a whole file into `out`, reusing the capacity of out.q; on failure `out`
+// is left empty.
 Status decode(const uint8_t* data, size_t size, Cloud& out,
               const DecodeLimits& limits = {}, DecodeStats* stats = nullptr);
 
