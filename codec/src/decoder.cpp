@@ -50,14 +50,17 @@ class ChunkDecoder {
   }
 
  private:
+  // One coordinate of `bits` direct bits (fields over 16 bits: high part, then 16).
+  int32_t direct_coordinate() {
+    if (bits_ <= 16) return int32_t(geom_.decode_direct(bits_));
+    const uint32_t high = geom_.decode_direct(bits_ - 16);
+    return int32_t(high << 16 | geom_.decode_direct(16));
+  }
   Vec3i absolute_root() {
     Vec3i p;
-    p.x = int32_t(geom_.decode_direct(bits_ > 16 ? bits_ - 16 : bits_));
-    if (bits_ > 16) p.x = (p.x << 16) | int32_t(geom_.decode_direct(16));
-    p.y = int32_t(geom_.decode_direct(bits_ > 16 ? bits_ - 16 : bits_));
-    if (bits_ > 16) p.y = (p.y << 16) | int32_t(geom_.decode_direct(16));
-    p.z = int32_t(geom_.decode_direct(bits_ > 16 ? bits_ - 16 : bits_));
-    if (bits_ > 16) p.z = (p.z << 16) | int32_t(geom_.decode_direct(16));
+    p.x = direct_coordinate();
+    p.y = direct_coordinate();
+    p.z = direct_coordinate();
     return p;
   }
   Vec3i relative_root(Vec3i prev) {
