@@ -11,7 +11,7 @@ packages=(
   emscripten                              # WebAssembly decoder
   chromium                                # browser end-to-end tests
   draco libcgal-demo                      # Draco side-by-side, demo scans
-  brotli gzip                             # naive baselines in the benchmark
+  brotli gzip time                        # baselines and peak memory in the benchmarks
 )
 missing=()
 for p in "${packages[@]}"; do
