@@ -7,8 +7,9 @@
 // spanning forest: the connected components of this k-nearest-neighbour graph.
 // Points whose nearest kNeighbours all lie in their own cluster are a part far from
 // the rest and get a tree of their own instead of one long edge.  Within a part, L
-// is the longest edge of the part's minimum spanning tree (Kruskal over the kNN
-// edges), and the part's graph keeps its kNN edges no longer than L.
+// is the longest edge of the part's minimum spanning tree (Boruvka over the kNN
+// edges, see edge_graph.cpp), and the part's graph keeps its kNN edges no longer
+// than L.
 #pragma once
 #include <cstdint>
 #include <vector>

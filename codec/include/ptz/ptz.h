@@ -52,7 +52,7 @@ struct EncodeOptions {
 
 // Peak bytes the encoder allocates per input point (measured on regular scans,
 // see README), used for EncodeOptions::max_memory.
-constexpr uint64_t kEncoderBytesPerPoint = 480;
+constexpr uint64_t kEncoderBytesPerPoint = 320;
 
 // What the encoder measured; all sizes in bytes of the final file.
 struct EncodeStats {
