@@ -38,39 +38,38 @@ class TreeBuilder {
         best_(pts.size(), INFINITY) {}
 
   void grow(uint32_t root) {
-    add(root, kNoParent);
     uint32_t last = root;
+    uint32_t next = add(root, kNoParent);
     for (;;) {
-      uint32_t next = best_unvisited_neighbour(last);
-      if (next != kNoParent) { add(next, last); last = next; continue; }  // the run goes on
+      if (next != kNoParent) {  // the run goes on along the newest vertex's best edge
+        const uint32_t v = next;
+        next = add(v, last);
+        last = v;
+        continue;
+      }
       Candidate c;
       if (!pop(c)) return;  // the part is spanned
-      add(c.vertex, c.parent);
+      next = add(c.vertex, c.parent);
       last = c.vertex;
     }
   }
 
  private:
-  void add(uint32_t v, uint32_t parent) {
+  // Adds v and offers its unvisited neighbours to the queue; returns the best of
+  // them (the run rule's next vertex), or kNoParent.
+  uint32_t add(uint32_t v, uint32_t parent) {
     in_tree_[v] = 1;
     f_.parent[v] = parent;
     f_.order.push_back(v);
     edge_[v] = parent == kNoParent ? Vec3i{} : pts_[v] - pts_[parent];
     normal_[v] = parent == kNoParent ? kRootNormal : propagate_normal(normal_[parent], edge_[parent], edge_[v]);
+    uint32_t best = kNoParent;
+    double best_cost = INFINITY;
     for (uint32_t i = g_.offsets[v]; i < g_.offsets[v + 1]; ++i) {
       uint32_t w = g_.adjacency[i];
       if (in_tree_[w]) continue;
       double c = edge_cost(pts_[w] - pts_[v], edge_[v], normal_[v], penalty_);
       if (c < best_[w]) { best_[w] = c; heap_.push({c, w, v}); }
-    }
-  }
-  uint32_t best_unvisited_neighbour(uint32_t u) {
-    uint32_t best = kNoParent;
-    double best_cost = INFINITY;
-    for (uint32_t i = g_.offsets[u]; i < g_.offsets[u + 1]; ++i) {
-      uint32_t w = g_.adjacency[i];
-      if (in_tree_[w]) continue;
-      double c = edge_cost(pts_[w] - pts_[u], edge_[u], normal_[u], penalty_);
       if (c < best_cost || (c == best_cost && w < best)) { best_cost = c; best = w; }
     }
     return best;
