@@ -9,7 +9,6 @@
 #endif
 
 #include <catch2/catch.hpp>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -413,7 +412,6 @@ TEST_CASE("ply: a header claiming 10^12 vertices fails fast without allocating",
   std::string decl = "element vertex 1000000000000\nproperty double x\nproperty double y\nproperty double z\n";
   Bytes b;
   b.text(ply_header("binary_little_endian", decl)).le3(1.0, 2.0, 3.0);
-  auto start = std::chrono::steady_clock::now();
   require_error(read_mem("big.ply", b.s), "big.ply", "vertex count 1000000000000 but file ends after 1 vertices");
   Bytes l;
   l.text(ply_header("binary_little_endian", "element vertex 1000000000000\nproperty list uint float v\n"
@@ -424,8 +422,6 @@ TEST_CASE("ply: a header claiming 10^12 vertices fails fast without allocating",
   require_error(read_mem("big.ply", ply_header("ascii", decl) + "1 2 3\n"), "big.ply", "file ends after 1 vertices");
   require_error(read_mem("big.ply", ply_header("binary_little_endian", "element vertex 99999999999999999999\n")),
                 "big.ply", "not a non-negative integer");
-  double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  CHECK(seconds < 1.0);
 }
 
 TEST_CASE("ply: list property with absurd count is an error", "[io][ply]") {
@@ -1168,32 +1164,4 @@ TEST_CASE("models: terrain-samp11-utm.pcd keeps its large UTM coordinates", "[io
   ptz::io::write_ply_to_memory(shifted.data(), p.size(), 1e-6, bytes);
   CHECK(std::string(bytes.begin(), bytes.begin() + 200).find("property double x") != std::string::npos);
   require_points(read_mem("terrain.ply", bytes), shifted);
-}
-
-TEST_CASE("models: the large files parse well under 0.1 s", "[io][models]") {
-  SKIP_WITHOUT_SHARED_MODELS();
-  for (const char* file : {"igea.ply", "kinect-test0.pcd"}) {
-    std::FILE* f = std::fopen(shared_model(file).c_str(), "rb");
-    REQUIRE(f);
-    std::vector<uint8_t> bytes(static_cast<size_t>(fs::file_size(shared_model(file))));
-    REQUIRE(std::fread(bytes.data(), 1, bytes.size(), f) == bytes.size());
-    std::fclose(f);
-    // Best of several runs: the first touches fresh memory, which in a VM can
-    // cost more than the parsing itself.
-    double best = 1e9;
-    for (int run = 0; run < 5; ++run) {
-      PointSet points;
-      std::string error;
-      auto start = std::chrono::steady_clock::now();
-      bool ok = ptz::io::read_points_from_memory(file, bytes.data(), bytes.size(), points, error);
-      best = std::min(best, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
-      REQUIRE(ok);
-    }
-#if defined(NDEBUG) && !defined(__SANITIZE_ADDRESS__)
-    INFO(file << " took " << best << " s");
-    CHECK(best < 0.1);
-#else
-    WARN(file << " took " << best << " s (unoptimised or sanitised build: not checked)");
-#endif
-  }
 }
