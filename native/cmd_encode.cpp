@@ -143,7 +143,7 @@ int run_encode(const EncodeArgs& a) {
   // Jobs running side by side share 80% of the machine's memory; a cloud that
   // cannot fit fails up front with a clear message instead of thrashing.
   const uint64_t physical = uint64_t(sysconf(_SC_PHYS_PAGES)) * uint64_t(sysconf(_SC_PAGESIZE));
-  const uint64_t memory_per_job = physical / 10 * 8 / threads;
+  const uint64_t memory_per_job = a.max_memory_mib ? a.max_memory_mib << 20 : physical / 10 * 8 / threads;
   const bool terminal = !a.say.quiet && !a.say.json && isatty(STDERR_FILENO);
   const bool progress = terminal && jobs.size() > 1;  // "[3/120] encoding..." between files
   const bool stages = terminal && jobs.size() == 1;   // "name: encoding..." within one file

@@ -15,6 +15,7 @@ struct EncodeArgs {
   int bits = 12;
   Coder coder = Coder::automatic;
   int threads = 0;  // 0: one per core
+  uint64_t max_memory_mib = 0;  // 0: 80% of the machine's memory, shared by the jobs
   bool force = false;
   Verbosity say;
 };

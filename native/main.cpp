@@ -33,6 +33,8 @@ int main(int argc, char** argv) {
       ->transform(CLI::CheckedTransformer(coders, CLI::ignore_case));
   e->add_option("-j,--threads", enc.threads, "Files encoded in parallel (default: one per core)")
       ->check(CLI::Range(0, 256));
+  e->add_option("--max-memory", enc.max_memory_mib,
+                "Refuse inputs whose encoding would need more MiB than this (default: 80% of RAM / jobs)");
   e->add_flag("-f,--force", enc.force, "Overwrite existing outputs");
   add_verbosity(e, enc.say, true);
 

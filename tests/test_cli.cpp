@@ -173,6 +173,16 @@ TEST_CASE("cli: outputs are never clobbered without -f, nor left half-written", 
   for (const std::string& n : t.list()) CHECK(n.find(".tmp.") == std::string::npos);
 }
 
+TEST_CASE("cli: a cloud too big for the memory limit fails up front with one line", "[cli]") {
+  TempDir t;
+  std::string in = t.file("big.xyz", grid_xyz(100));
+  Run r = ptz("encode " + quote(in) + " -o " + quote(t.at("big.ptz")) + " --max-memory 1");
+  CHECK(r.exit == 2);
+  CHECK(lines(r.err) == 1);
+  CHECK(r.err.find("memory limit") != std::string::npos);
+  CHECK_FALSE(exists(t.at("big.ptz")));
+}
+
 TEST_CASE("cli: usage errors exit 1", "[cli]") {
   CHECK(ptz("").exit == 1);
   CHECK(ptz("encode").exit == 1);
