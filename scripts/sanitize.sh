@@ -48,7 +48,7 @@ echo "== ctest ($compiler, ASan + UBSan)"
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-halt_on_error=1:print_stacktrace=1}
 start=$(date +%s.%N)
-(cd "$dir" && ctest --output-on-failure)
+(cd "$dir" && ctest --output-on-failure --no-tests=error)
 rc=$?
 end=$(date +%s.%N)
 verdict=FAILED; [ $rc -eq 0 ] && verdict=passed

@@ -12,7 +12,7 @@ cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DPTZ_BUILD_TESTS=ON >/dev/null
 cmake --build build -j"$(nproc)"
 
 echo "== native tests (ctest)"
-(cd build && ctest --output-on-failure -j"$(nproc)")
+(cd build && ctest --output-on-failure --no-tests=error -j"$(nproc)")
 
 echo "== the native suite again under AddressSanitizer + UndefinedBehaviorSanitizer"
 bash scripts/sanitize.sh

@@ -1,4 +1,3 @@
-find_package(Catch2 2 REQUIRED)
 include(Catch)
 file(GLOB PTZ_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 add_executable(ptz_tests ${PTZ_TEST_SOURCES})
