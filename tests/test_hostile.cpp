@@ -81,7 +81,7 @@ TEST_CASE("decoder: impossible header fields are rejected", "[hostile]") {
   struct Edit { size_t offset; uint8_t value; const char* what; };
   const Edit edits[] = {{4, 2, "version"},   {16, 3, "bits below 4"}, {16, 30, "bits above 21"},
                         {17, 7, "coder"},    {18, 1, "attributes"},   {20, 0, "chunk count"},
-                        {15, 0x40, "points"}, {71, 0x7f, "unique points"}};
+                        {15, 0x40, "points"}, {71, 0x7f, "chunk points"}};
   for (const Edit& e : edits) {
     std::vector<uint8_t> g = f;
     g[e.offset] = e.value;

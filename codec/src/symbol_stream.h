@@ -2,8 +2,10 @@
 // children in canonical order B, L, R, F and ends the list with T.  A symbol is
 // coded as "T or not" and then which predictor, each binary decision with an
 // adaptive model chosen by the context
-//     (how this vertex was itself predicted, the previous symbol of its list),
-// which is what makes a run of "FT FT FT" nearly free.
+//     (was this vertex itself predicted forward, the previous symbol of its list),
+// which is what makes a run of "FT FT FT" nearly free.  (Conditioning on all five
+// ways a vertex can be predicted was measured too: the extra contexts learn too
+// slowly on small clouds.)
 #pragma once
 #include "predictors.h"
 #include "range_coder.h"
@@ -17,7 +19,7 @@ constexpr uint8_t kListStart = 4;    // "no symbol yet in this list"
 class SymbolCoder {
  public:
   void encode(RangeEncoder& rc, uint8_t own, uint8_t prev, uint8_t sym) {
-    Ctx& c = ctx_[own == kForward ? 1 : 0][prev];
+    Ctx& c = ctx_[own == kForward][prev];
     rc.encode_bit(c.terminal, sym == kTerminator);
     if (sym == kTerminator) return;
     int hi = sym >> 1;
@@ -25,7 +27,7 @@ class SymbolCoder {
     rc.encode_bit(c.low[hi], sym & 1);
   }
   uint8_t decode(RangeDecoder& rc, uint8_t own, uint8_t prev) {
-    Ctx& c = ctx_[own == kForward ? 1 : 0][prev];
+    Ctx& c = ctx_[own == kForward][prev];
     if (rc.decode_bit(c.terminal)) return kTerminator;
     int hi = rc.decode_bit(c.high);
     return uint8_t(hi << 1 | rc.decode_bit(c.low[hi]));
@@ -33,7 +35,7 @@ class SymbolCoder {
 
  private:
   struct Ctx { BitModel terminal, high, low[2]; };
-  Ctx ctx_[5][5];
+  Ctx ctx_[2][5];  // [predicted forward][previous symbol or list start]
 };
 
 }  // namespace ptz
