@@ -146,7 +146,7 @@ int run_bench(const BenchArgs& a) {
       js.field("parts", r.parts);
       js.field("L", r.L);
       js.field("correction", r.correction);
-      js.key("predictors_percent"); js.begin_array(); for (double p : r.predictors) js.value(p); js.end_array();
+      js.array_field("predictors_percent", r.predictors);
       for (const auto* c : {&r.axial, &r.radial}) {
         js.key(c == &r.axial ? "axial" : "radial");
         js.begin_object();

@@ -39,7 +39,8 @@ void print_text(const std::string& path, const Info& i) {
   uint64_t predicted = i.ds.predictors[0] + i.ds.predictors[1] + i.ds.predictors[2] + i.ds.predictors[3];
   double np = predicted ? double(predicted) : 1;
   std::printf("%s\n", path.c_str());
-  std::printf("  format       ptz version %d, %s coder\n", h.version, coder_name(h.coder));
+  std::printf("  format       ptz version %d, %s coder, %s contexts\n", h.version, coder_name(h.coder),
+              h.contexts == ContextSet::rich ? "rich" : "simple");
   std::printf("  points       %llu (%llu unique, %llu trees)\n", (unsigned long long)h.points,
               (unsigned long long)h.unique_points, (unsigned long long)h.parts);
   std::printf("  grid         %d bits, step %.9g, origin (%.9g, %.9g, %.9g)\n", h.bits, h.step, h.origin[0],
@@ -64,14 +65,15 @@ void print_json(Json& js, const std::string& path, const Info& i) {
   js.field("file", path);
   js.field("version", h.version);
   js.field("coder", coder_name(h.coder));
+  js.field("contexts", h.contexts == ContextSet::rich ? "rich" : "simple");
   js.field("points", h.points);
   js.field("unique_points", h.unique_points);
   js.field("parts", h.parts);
   js.field("bits", h.bits);
   js.field("step", h.step);
-  js.key("origin"); js.begin_array(); for (double o : h.origin) js.value(o); js.end_array();
-  js.key("min"); js.begin_array(); for (double v : i.lo) js.value(v); js.end_array();
-  js.key("max"); js.begin_array(); for (double v : i.hi) js.value(v); js.end_array();
+  js.array_field("origin", h.origin);
+  js.array_field("min", i.lo);
+  js.array_field("max", i.hi);
   js.field("bytes", uint64_t(h.file_bytes));
   js.field("bpp", 8.0 * h.file_bytes / n);
   js.field("tree_bpp", 8.0 * h.tree_bytes / n);

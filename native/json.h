@@ -27,6 +27,13 @@ class Json {
     s_ += b;
   }
   template <class T> void field(const std::string& k, const T& v) { key(k); value(v); }
+  // "k": [v0, v1, ...] from any range of values.
+  template <class R> void array_field(const std::string& k, const R& values) {
+    key(k);
+    begin_array();
+    for (const auto& v : values) value(v);
+    end_array();
+  }
   const std::string& str() const { return s_; }
 
  private:
