@@ -36,7 +36,7 @@ void show_stage(bool on, const Job& job, const char* stage) {
   if (on) std::fprintf(stderr, "\r\033[K%s: %s...", job.input.c_str(), stage);
 }
 
-void encode_one(const EncodeArgs& a, uint64_t memory_limit, bool stages, Job& job) {
+void encode_one(const EncodeArgs& a, uint64_t memory_limit, int candidate_threads, bool stages, Job& job) {
   auto t0 = std::chrono::steady_clock::now();
   if (job.output != "-" && file_exists(job.output) && !a.force) {
     job.exit = kIoError;
@@ -61,6 +61,7 @@ void encode_one(const EncodeArgs& a, uint64_t memory_limit, bool stages, Job& jo
   opt.bits = a.bits;
   opt.coder = a.coder;
   opt.max_memory = memory_limit;
+  opt.threads = candidate_threads;
   std::vector<uint8_t> out;
   show_stage(stages, job, "encoding");
   Status s = encode(points.xyz.data(), points.size(), opt, out, &job.stats);
@@ -142,6 +143,9 @@ int run_encode(const EncodeArgs& a) {
   threads = std::min<unsigned>(threads, unsigned(jobs.size()));
   // Jobs running side by side share 80% of the machine's memory; a cloud that
   // cannot fit fails up front with a clear message instead of thrashing.
+  // Cores left over by the file-level jobs go to each file's candidate encodings.
+  const int candidate_threads =
+      int(std::max(1u, std::max(1u, std::thread::hardware_concurrency()) / threads));
   const uint64_t physical = uint64_t(sysconf(_SC_PHYS_PAGES)) * uint64_t(sysconf(_SC_PAGESIZE));
   const uint64_t memory_per_job = a.max_memory_mib ? a.max_memory_mib << 20 : physical / 10 * 8 / threads;
   const bool terminal = !a.say.quiet && !a.say.json && isatty(STDERR_FILENO);
@@ -153,7 +157,7 @@ int run_encode(const EncodeArgs& a) {
   size_t finished = 0;
   auto worker = [&] {
     for (size_t i; (i = next++) < jobs.size();) {
-      encode_one(a, memory_per_job, stages, jobs[i]);
+      encode_one(a, memory_per_job, candidate_threads, stages, jobs[i]);
       std::lock_guard<std::mutex> lock(print);
       ++finished;
       const Job& j = jobs[i];

@@ -3,6 +3,8 @@
 //   -> spanning forest (spanning_tree) -> predictors, normals, corrections
 //   -> B/L/R/F/T, geometry and duplicate streams -> container.
 #include <algorithm>
+#include <atomic>
+#include <future>
 #include <cmath>
 #include <memory>
 #include <new>
@@ -134,48 +136,83 @@ void encode_root(RangeEncoder& rc, Vec3i p, int bits) {
   }
 }
 
-// Steps 5 and 6: the three streams of one chunk with the given correction coder.
-void write_streams(const UniquePoints& u, const Plan& plan, Coder coder, ContextSet contexts, int bits,
-                   std::vector<std::vector<uint8_t>>& streams) {
-  streams.assign(3, {});
-  RangeEncoder tree(streams[0]), geom(streams[1]), dup(streams[2]);
-  auto models = std::make_unique<ChunkModels>(contexts);  // large: not on the stack
-  ChunkModels& m = *models;
+// Step 5: the tree and duplicate streams.  Neither depends on the correction
+// coder or the context set, so they are written once for all candidates.
+void write_tree_and_duplicates(const UniquePoints& u, const Plan& plan, std::vector<uint8_t>& tree_bytes,
+                               std::vector<uint8_t>& dup_bytes) {
+  RangeEncoder tree(tree_bytes), dup(dup_bytes);
+  SymbolCoder symbols;
+  UIntModel duplicates[3];
   const bool has_dups = std::any_of(u.extra.begin(), u.extra.end(), [](uint32_t e) { return e != 0; });
   uint32_t prev_extra = 0;
+  for (uint32_t v : plan.dfs) {
+    const uint8_t own = plan.is_root[v] ? kRootContext : plan.predictor[v];
+    if (has_dups) {
+      duplicates[ChunkModels::duplicate_context(prev_extra)].encode(dup, u.extra[v]);
+      prev_extra = u.extra[v];
+    }
+    uint8_t prev = kListStart;
+    for (uint32_t i = plan.child_offsets[v]; i < plan.child_offsets[v + 1]; ++i) {
+      uint8_t sym = plan.predictor[plan.children[i]];
+      symbols.encode(tree, own, prev, sym);
+      prev = sym;
+    }
+    symbols.encode(tree, own, prev, kTerminator);
+  }
+  tree.finish();
+  if (has_dups) dup.finish();
+}
+
+// Step 6: the geometry stream with the given correction coder and context set.
+void write_geometry(const UniquePoints& u, const Plan& plan, Coder coder, ContextSet contexts, int bits,
+                    std::vector<uint8_t>& bytes) {
+  RangeEncoder geom(bytes);
+  auto models = std::make_unique<ChunkModels>(contexts);  // large: not on the stack
+  ChunkModels& m = *models;
   Vec3i prev_root{};
   bool first_root = true;
   for (uint32_t v : plan.dfs) {
-    uint8_t own = kRootContext;
     if (plan.is_root[v]) {
       const Vec3i p = u.points[v];
       if (first_root) encode_root(geom, p, bits);
       else for (int a = 0; a < 3; ++a) m.root_delta[a].encode(geom, (&p.x)[a] - (&prev_root.x)[a]);
       first_root = false;
       prev_root = p;
-    } else {
-      own = plan.predictor[v];
-      const uint32_t u = plan.parent[v];
-      const CorrectionContext ctx{Predictor(own), plan.normal[u], plan.edge[u],
-                                  plan.is_root[u] ? uint8_t(0) : magnitude_class(plan.correction[u])};
-      if (coder == Coder::radial) m.radial.encode(geom, ctx, plan.correction[v]);
-      else m.axial.encode(geom, ctx, plan.correction[v]);
+      continue;
     }
-    if (has_dups) {
-      m.duplicates[ChunkModels::duplicate_context(prev_extra)].encode(dup, u.extra[v]);
-      prev_extra = u.extra[v];
-    }
-    uint8_t prev = kListStart;
-    for (uint32_t i = plan.child_offsets[v]; i < plan.child_offsets[v + 1]; ++i) {
-      uint8_t s = plan.predictor[plan.children[i]];
-      m.symbols.encode(tree, own, prev, s);
-      prev = s;
-    }
-    m.symbols.encode(tree, own, prev, kTerminator);
+    const uint32_t up = plan.parent[v];
+    const CorrectionContext ctx{Predictor(plan.predictor[v]), plan.normal[up], plan.edge[up],
+                                plan.is_root[up] ? uint8_t(0) : magnitude_class(plan.correction[up])};
+    if (coder == Coder::radial) m.radial.encode(geom, ctx, plan.correction[v]);
+    else m.axial.encode(geom, ctx, plan.correction[v]);
   }
-  tree.finish();
   geom.finish();
-  if (has_dups) dup.finish();
+}
+
+// One candidate encoding of the geometry stream.
+struct Candidate {
+  Coder coder;
+  ContextSet contexts;
+  std::vector<uint8_t> geometry;
+};
+
+// Every candidate the options allow, written on up to `threads` threads (they
+// share only read-only data and the thread-safe shell table).
+std::vector<Candidate> write_candidates(const UniquePoints& u, const Plan& plan, const EncodeOptions& opt, int bits) {
+  std::vector<Candidate> all;
+  for (Coder c : {Coder::axial, Coder::radial})
+    for (ContextSet cs : {ContextSet::simple, ContextSet::rich})
+      if (opt.coder == Coder::automatic || opt.coder == c) all.push_back({c, cs, {}});
+  const size_t workers = std::min<size_t>(all.size(), size_t(std::max(1, opt.threads)));
+  std::atomic<size_t> next{0};
+  auto work = [&] {
+    for (size_t i; (i = next++) < all.size();) write_geometry(u, plan, all[i].coder, all[i].contexts, bits, all[i].geometry);
+  };
+  std::vector<std::future<void>> helpers;
+  for (size_t t = 1; t < workers; ++t) helpers.push_back(std::async(std::launch::async, work));
+  work();
+  for (auto& h : helpers) h.get();  // rethrows a helper's bad_alloc
+  return all;
 }
 
 }  // namespace
@@ -228,31 +265,34 @@ Status encode_cloud(const double* xyz, size_t count, const EncodeOptions& opt, s
   const uint16_t flags = chunk.points != chunk.unique_points ? kFlagDuplicates : 0;
 
   // Both context sets with each requested coder; the smallest file is kept (and
-  // reported per coder).  Writing streams is cheap next to building the tree.
-  std::vector<uint8_t> candidate;
-  for (Coder c : {Coder::axial, Coder::radial})
-  for (ContextSet cs : {ContextSet::simple, ContextSet::rich}) {
-    if (opt.coder != Coder::automatic && opt.coder != c) continue;
-    std::vector<std::vector<uint8_t>> streams;
-    write_streams(u, plan, c, cs, grid.bits, streams);
-    ChunkEntry e = chunk;
-    e.tree_bytes = uint32_t(streams[0].size());
-    e.geometry_bytes = uint32_t(streams[1].size());
-    e.duplicate_bytes = uint32_t(streams[2].size());
-    h.coder = c;
-    h.contexts = cs;
-    write_container(h, flags, {e}, streams, candidate);
-    size_t& per_coder = c == Coder::axial ? st.axial_bytes : st.radial_bytes;
-    if (!per_coder || candidate.size() < per_coder) per_coder = candidate.size();
-    if (out.empty() || candidate.size() < out.size()) {
-      out.swap(candidate);
-      st.coder = c;
-      st.contexts = cs;
-      st.tree_bytes = e.tree_bytes;
-      st.geometry_bytes = e.geometry_bytes;
-      st.duplicate_bytes = e.duplicate_bytes;
-    }
+  // reported per coder).  The candidates differ only in the geometry stream.
+  std::vector<std::vector<uint8_t>> streams(3);
+  write_tree_and_duplicates(u, plan, streams[0], streams[2]);
+  std::vector<Candidate> candidates = write_candidates(u, plan, opt, grid.bits);
+  Candidate* best = nullptr;
+  for (Candidate& c : candidates) {
+    size_t& per_coder = c.coder == Coder::axial ? st.axial_bytes : st.radial_bytes;
+    if (!per_coder || c.geometry.size() < per_coder) per_coder = c.geometry.size();
+    if (!best || c.geometry.size() < best->geometry.size()) best = &c;
   }
+  ChunkEntry e = chunk;
+  e.tree_bytes = uint32_t(streams[0].size());
+  e.geometry_bytes = uint32_t(best->geometry.size());
+  e.duplicate_bytes = uint32_t(streams[2].size());
+  h.coder = best->coder;
+  h.contexts = best->contexts;
+  streams[1] = std::move(best->geometry);
+  write_container(h, flags, {e}, streams, out);
+  // Per-coder sizes are whole files: the container and the shared streams are the
+  // same for every candidate.
+  const size_t shared = out.size() - e.geometry_bytes;
+  if (st.axial_bytes) st.axial_bytes += shared;
+  if (st.radial_bytes) st.radial_bytes += shared;
+  st.coder = h.coder;
+  st.contexts = h.contexts;
+  st.tree_bytes = e.tree_bytes;
+  st.geometry_bytes = e.geometry_bytes;
+  st.duplicate_bytes = e.duplicate_bytes;
   st.total_bytes = out.size();
   if (stats_out) *stats_out = st;
   return Status::success();

@@ -48,6 +48,8 @@ struct EncodeOptions {
   // Refuse, before allocating, clouds whose encoding would need more than this
   // many bytes (0: no limit).  The estimate is kEncoderBytesPerPoint per point.
   uint64_t max_memory = 0;
+  // Threads the encoder may use for its candidate encodings (1: none started).
+  int threads = 1;
 };
 
 // Peak bytes the encoder allocates per input point (measured on regular scans,
