@@ -5,7 +5,6 @@
 
 #include "normals.h"
 #include "predictors.h"
-#include <queue>
 
 namespace ptz {
 namespace {
@@ -13,28 +12,102 @@ namespace {
 struct Candidate {
   double cost;
   uint32_t vertex, parent;
-  bool operator>(const Candidate& o) const {
-    if (cost != o.cost) return cost > o.cost;
-    return vertex > o.vertex;  // deterministic ties
+  // The queue's order: by cost, ties by vertex.  A vertex's entries have distinct
+  // costs (a new one is queued only when cheaper), so the order is strict and any
+  // correct priority queue pops the same sequence.
+  bool before(const Candidate& o) const { return cost != o.cost ? cost < o.cost : vertex < o.vertex; }
+};
+
+// A 4-ary min-heap: half the depth of a binary heap, and the four children of a
+// node share a cache line or two.
+class CandidateHeap {
+ public:
+  bool empty() const { return items_.empty(); }
+  void push(const Candidate& c) {
+    size_t i = items_.size();
+    items_.push_back(c);
+    while (i > 0) {
+      size_t up = (i - 1) / 4;
+      if (!c.before(items_[up])) break;
+      items_[i] = items_[up];
+      i = up;
+    }
+    items_[i] = c;
   }
+  Candidate pop() {
+    Candidate top = items_[0], last = items_.back();
+    items_.pop_back();
+    const size_t n = items_.size();
+    if (n == 0) return top;
+    size_t i = 0;
+    for (;;) {
+      size_t first = 4 * i + 1;
+      if (first >= n) break;
+      size_t best = first, end = std::min(first + 4, n);
+      for (size_t j = first + 1; j < end; ++j)
+        if (items_[j].before(items_[best])) best = j;
+      if (!items_[best].before(last)) break;
+      items_[i] = items_[best];
+      i = best;
+    }
+    items_[i] = last;
+    return top;
+  }
+
+ private:
+  std::vector<Candidate> items_;
 };
 
 // Equation 3 of the paper with one change: the first factor measures how well the
 // edge is predicted by forward *or* by the lateral predictors, a lateral prediction
 // counting `lateral_penalty` grid steps worse (its symbol costs more, and a walk that
 // keeps going forward makes a cheaper tree).  The format is unaffected.
-double edge_cost(Vec3i d, Vec3i parent_edge, const Vec3d& n, double lateral_penalty) {
-  double miss = std::sqrt(double(norm2(d - parent_edge)));
-  Vec3i l = left_of(parent_edge, n);
-  double lateral = std::sqrt(double(std::min(norm2(d - l), norm2(d + l))));
-  miss = std::min(miss, lateral_penalty + lateral);
-  return std::log(miss + 1.0) * std::sqrt(double(norm2(d)));
-}
+//
+// All edges leaving one vertex u share d_u and its left turn, so those are taken
+// once per u; and the logarithm of a miss of sqrt(m) (or penalty + sqrt(m)) grid
+// steps is looked up for small m.  The table holds exactly what the formula
+// computes, so the costs, and therefore the tree, are bit for bit the same.
+class EdgeCost {
+ public:
+  explicit EdgeCost(double lateral_penalty) : penalty_(lateral_penalty) {
+    for (int m = 0; m < kTable; ++m) {
+      forward_log_[m] = std::log(std::sqrt(double(m)) + 1.0);
+      lateral_log_[m] = std::log(lateral_penalty + std::sqrt(double(m)) + 1.0);
+    }
+  }
+
+  // Edges leaving u: its edge d_u and normal n_u.
+  void from(Vec3i parent_edge, const Vec3d& n) {
+    parent_edge_ = parent_edge;
+    left_ = left_of(parent_edge, n);
+  }
+
+  // E_v for the edge d = v - u.
+  double operator()(Vec3i d) const {
+    const int64_t forward = norm2(d - parent_edge_);
+    const int64_t lateral = std::min(norm2(d - left_), norm2(d + left_));
+    const double length = std::sqrt(double(norm2(d)));
+    const double miss_forward = std::sqrt(double(forward));
+    const double miss_lateral = penalty_ + std::sqrt(double(lateral));
+    double log_miss;
+    if (miss_forward <= miss_lateral)  // std::min keeps the first of equals
+      log_miss = forward < kTable ? forward_log_[forward] : std::log(miss_forward + 1.0);
+    else
+      log_miss = lateral < kTable ? lateral_log_[lateral] : std::log(miss_lateral + 1.0);
+    return log_miss * length;
+  }
+
+ private:
+  static constexpr int kTable = 1024;
+  double penalty_;
+  Vec3i parent_edge_, left_;
+  double forward_log_[kTable], lateral_log_[kTable];
+};
 
 class TreeBuilder {
  public:
   TreeBuilder(const std::vector<Vec3i>& pts, const EdgeGraph& g, double lateral_penalty, SpanningForest& f)
-      : penalty_(lateral_penalty), pts_(pts), g_(g), f_(f), edge_(pts.size()), normal_(pts.size(), kRootNormal), in_tree_(pts.size(), 0),
+      : cost_(lateral_penalty), pts_(pts), g_(g), f_(f), edge_(pts.size()), normal_(pts.size(), kRootNormal),
         best_(pts.size(), INFINITY) {}
 
   void grow(uint32_t root) {
@@ -55,43 +128,50 @@ class TreeBuilder {
   }
 
  private:
+  static constexpr double kInTree = -1.0;  // best_ of a vertex in the tree (costs are >= 0)
+
   // Adds v and offers its unvisited neighbours to the queue; returns the best of
-  // them (the run rule's next vertex), or kNoParent.
+  // them (the run rule's next vertex), or kNoParent.  The run's next vertex joins
+  // at once, so it is not queued: its entry would only be popped as stale.
   uint32_t add(uint32_t v, uint32_t parent) {
-    in_tree_[v] = 1;
+    best_[v] = kInTree;
     f_.parent[v] = parent;
     f_.order.push_back(v);
     edge_[v] = parent == kNoParent ? Vec3i{} : pts_[v] - pts_[parent];
     normal_[v] = parent == kNoParent ? kRootNormal : propagate_normal(normal_[parent], edge_[parent], edge_[v]);
+    cost_.from(edge_[v], normal_[v]);
     uint32_t best = kNoParent;
     double best_cost = INFINITY;
+    size_t offered = 0;
+    if (offer_.size() < g_.offsets[v + 1] - g_.offsets[v]) offer_.resize(g_.offsets[v + 1] - g_.offsets[v]);
     for (uint32_t i = g_.offsets[v]; i < g_.offsets[v + 1]; ++i) {
       uint32_t w = g_.adjacency[i];
-      if (in_tree_[w]) continue;
-      double c = edge_cost(pts_[w] - pts_[v], edge_[v], normal_[v], penalty_);
-      if (c < best_[w]) { best_[w] = c; heap_.push({c, w, v}); }
+      if (best_[w] == kInTree) continue;
+      double c = cost_(pts_[w] - pts_[v]);
+      if (c < best_[w]) { best_[w] = c; offer_[offered++] = {c, w, v}; }
       if (c < best_cost || (c == best_cost && w < best)) { best_cost = c; best = w; }
     }
+    for (size_t j = 0; j < offered; ++j)
+      if (offer_[j].vertex != best) heap_.push(offer_[j]);
     return best;
   }
   bool pop(Candidate& out) {
     while (!heap_.empty()) {
-      Candidate c = heap_.top();
-      heap_.pop();
-      if (!in_tree_[c.vertex] && c.cost == best_[c.vertex]) { out = c; return true; }
+      Candidate c = heap_.pop();
+      if (c.cost == best_[c.vertex]) { out = c; return true; }  // else stale or in the tree
     }
     return false;
   }
 
-  double penalty_;
+  EdgeCost cost_;
   const std::vector<Vec3i>& pts_;
   const EdgeGraph& g_;
   SpanningForest& f_;
   std::vector<Vec3i> edge_;
   std::vector<Vec3d> normal_;
-  std::vector<uint8_t> in_tree_;
-  std::vector<double> best_;
-  std::priority_queue<Candidate, std::vector<Candidate>, std::greater<Candidate>> heap_;
+  std::vector<double> best_;  // cheapest offer so far, or kInTree
+  CandidateHeap heap_;
+  std::vector<Candidate> offer_;  // the offers of one add()
 };
 
 }  // namespace
