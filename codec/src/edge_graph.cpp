@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <numeric>
 
 #include <nanoflann.hpp>
@@ -49,6 +50,249 @@ struct NearestNeighbours {
   }
 };
 
+// The reference search: one nanoflann query per point.  Its float distances are
+// exact while below 2^24 and its ties are broken by the order it visits the tree,
+// which only the tree itself knows; the cell search below defers to it for a
+// point whose neighbour set depends on either.
+class KdSearch {
+ public:
+  KdSearch(const std::vector<Vec3i>& pts, int k)
+      : adaptor_{pts}, want_(std::min<size_t>(size_t(k) + 1, pts.size())), idx_(want_), dist_(want_) {}
+  // The k nearest others of point i, in nanoflann's order; returns their count.
+  uint8_t query(uint32_t i, int k, uint32_t* out) {
+    if (!tree_) tree_ = std::make_unique<KdTree>(3, adaptor_, nanoflann::KDTreeSingleIndexAdaptorParams(16));
+    const Vec3i& p = adaptor_.pts[i];
+    float q[3] = {float(p.x), float(p.y), float(p.z)};
+    size_t got = tree_->knnSearch(q, want_, idx_.data(), dist_.data());
+    uint8_t c = 0;
+    for (size_t j = 0; j < got && c < k; ++j)
+      if (idx_[j] != i) out[c++] = idx_[j];
+    return c;
+  }
+
+ private:
+  PointAdaptor adaptor_;
+  size_t want_;
+  std::vector<uint32_t> idx_;
+  std::vector<float> dist_;
+  std::unique_ptr<KdTree> tree_;  // built on the first query
+};
+
+// The points bucketed into cubic cells of side 2^shift, sorted by cell so that a
+// cell's points, and a run of cells along z, are contiguous.
+struct CellGrid {
+  int shift = 0, field = 0;           // cell side 2^shift; key bits per axis
+  std::vector<uint64_t> cell_key;     // occupied cells in increasing key order
+  std::vector<uint32_t> cell_start;   // their first point in `sorted`; one extra at the end
+  std::vector<uint32_t> sorted;       // point indices by cell
+  std::vector<int32_t> x, y, z;       // coordinates in the same order
+
+  // Cell coordinates are offset by kReach so that the cells before the first exist.
+  static constexpr int kReach = 2;
+  uint64_t key_of(const Vec3i& p) const {
+    return (uint64_t((p.x >> shift) + kReach) << (2 * field)) | (uint64_t((p.y >> shift) + kReach) << field) |
+           uint64_t((p.z >> shift) + kReach);
+  }
+  uint64_t step_x() const { return uint64_t(1) << (2 * field); }
+  uint64_t step_y() const { return uint64_t(1) << field; }
+};
+
+int bit_length(uint64_t v) {
+  int b = 0;
+  while (v >> b) ++b;
+  return b;
+}
+
+// LSD radix sort of the points by cell key (11-bit digits; stable, so each cell
+// keeps its points in index order).
+void bucket(const std::vector<Vec3i>& pts, int shift, CellGrid& g) {
+  const uint32_t n = uint32_t(pts.size());
+  int32_t hi = 0;
+  for (const Vec3i& p : pts) hi = std::max({hi, p.x, p.y, p.z});
+  g.shift = shift;
+  g.field = bit_length(uint64_t(hi >> shift) + 2 * CellGrid::kReach);
+  std::vector<uint64_t> key(n), key2(n);
+  std::vector<uint32_t> idx(n), idx2(n);
+  for (uint32_t i = 0; i < n; ++i) { key[i] = g.key_of(pts[i]); idx[i] = i; }
+  constexpr int kDigit = 11;
+  std::vector<uint32_t> count(size_t(1) << kDigit);
+  for (int lo = 0; lo < 3 * g.field; lo += kDigit) {
+    std::fill(count.begin(), count.end(), 0u);
+    const uint64_t mask = (uint64_t(1) << kDigit) - 1;
+    for (uint32_t i = 0; i < n; ++i) ++count[(key[i] >> lo) & mask];
+    uint32_t sum = 0;
+    for (uint32_t& c : count) { uint32_t t = c; c = sum; sum += t; }
+    for (uint32_t i = 0; i < n; ++i) {
+      uint32_t& at = count[(key[i] >> lo) & mask];
+      key2[at] = key[i]; idx2[at] = idx[i]; ++at;
+    }
+    key.swap(key2); idx.swap(idx2);
+  }
+  g.cell_key.clear(); g.cell_start.clear();
+  for (uint32_t i = 0; i < n; ++i)
+    if (i == 0 || key[i] != key[i - 1]) { g.cell_key.push_back(key[i]); g.cell_start.push_back(i); }
+  g.cell_start.push_back(n);
+  g.sorted.swap(idx);
+  g.x.resize(n); g.y.resize(n); g.z.resize(n);
+  for (uint32_t i = 0; i < n; ++i) {
+    const Vec3i& p = pts[g.sorted[i]];
+    g.x[i] = p.x; g.y[i] = p.y; g.z[i] = p.z;
+  }
+}
+
+// A cell side for which the occupied cells hold a few points each: large enough
+// that a point's k nearest usually lie in its 3x3x3 block of cells, small enough
+// that the block holds few others.  Starts from a surface's density and adjusts.
+void bucket_points(const std::vector<Vec3i>& pts, int k, CellGrid& g) {
+  int32_t lo = INT32_MAX, hi = 0;
+  for (const Vec3i& p : pts) { lo = std::min({lo, p.x, p.y, p.z}); hi = std::max({hi, p.x, p.y, p.z}); }
+  const double extent = double(hi - lo) + 1.0;
+  // A surface of side `extent` holding n points has spacing extent / sqrt(n).
+  const double side = extent * std::sqrt(double(k) / 2.0 / double(pts.size()));
+  // Keys must fit in 64 bits: 3 fields of bit_length(hi >> shift) + kReach bits.
+  int min_shift = 0;
+  while (3 * bit_length(uint64_t(hi >> min_shift) + 2 * CellGrid::kReach) > 63) ++min_shift;
+  int shift = std::max(min_shift, int(std::lround(std::log2(std::max(side, 1.0)))));
+  const double low = double(k) / 4.0, high = double(k) * 1.5;
+  int moved = 0;  // the direction adjusted in, so that it cannot oscillate
+  for (;;) {
+    bucket(pts, shift, g);
+    const double per_cell = double(pts.size()) / double(g.cell_key.size());
+    if (per_cell < low && moved >= 0 && shift < 30) { ++shift; moved = 1; continue; }
+    if (per_cell > high && moved <= 0 && shift > min_shift) { --shift; moved = -1; continue; }
+    return;
+  }
+}
+
+// The k nearest others of each point from the 3x3x3 block of cells around it.
+// The result is the reference's whenever it is unique: the block provably holds
+// the k + 1 nearest, the k-th is strictly nearer than the (k + 1)-th, and the
+// distances are small enough to be exact in nanoflann's floats (below 2^23, so
+// that its running sums stay below 2^24).  Other points ask KdSearch.
+class CellSearch {
+ public:
+  CellSearch(const std::vector<Vec3i>& pts, int k, NearestNeighbours& nn) : pts_(pts), k_(k), nn_(nn), kd_(pts, k) {
+    bucket_points(pts, k, g_);
+  }
+
+  void run() {
+    for (size_t& c : cursor_) c = 0;
+    for (size_t c = 0; c < g_.cell_key.size(); ++c) {
+      gather_block(c);
+      for (uint32_t s = g_.cell_start[c]; s < g_.cell_start[c + 1]; ++s) search_point(s);
+    }
+  }
+
+
+  static constexpr size_t kMaxWant = 64;
+
+ private:
+  struct Range { uint32_t begin, end; };
+  static constexpr size_t kWant = kNeighbours + 1;
+
+  // The block's points as 9 contiguous runs of `sorted`: for each (dx, dy) the
+  // cells z - 1 .. z + 1.  Cells are visited in key order, so every run's start
+  // only moves forward.
+  void gather_block(size_t c) {
+    const uint64_t key = g_.cell_key[c];
+    for (int dx = 0; dx < 3; ++dx)
+      for (int dy = 0; dy < 3; ++dy) {
+        const uint64_t first = key + dx * g_.step_x() + dy * g_.step_y() - g_.step_x() - g_.step_y() - 1;
+        size_t& at = cursor_[3 * dx + dy];
+        while (at < g_.cell_key.size() && g_.cell_key[at] < first) ++at;
+        size_t end = at;
+        while (end < g_.cell_key.size() && g_.cell_key[end] <= first + 2) ++end;
+        runs_[3 * dx + dy] = {g_.cell_start[at], g_.cell_start[end]};
+      }
+  }
+
+  // Squared distance below which every point outside the block lies: to the
+  // block's nearest face, plus one (the faces are between grid points).
+  int64_t outside_bound(int32_t px, int32_t py, int32_t pz, int reach = 1) const {
+    auto axis = [&](int32_t v) {
+      const int64_t cell = v >> g_.shift, side = int64_t(1) << g_.shift;
+      return std::min(v - (cell - reach) * side + 1, (cell + reach + 1) * side - v);
+    };
+    int64_t b = std::min({axis(px), axis(py), axis(pz)});
+    return b * b;
+  }
+
+  // The `want` nearest others of (px, py, pz) in the block, sorted, as (squared
+  // distance << 32 | position); missing ones are UINT64_MAX.  A branch-free
+  // insertion: with W fixed the list lives in registers.  The point itself
+  // (distance 0) wraps round to UINT64_MAX.
+  template <size_t W>
+  void nearest(const Range* runs, size_t count, int32_t px, int32_t py, int32_t pz, uint64_t* out) const {
+    const size_t want = W ? W : size_t(k_) + 1;
+    uint64_t top[W ? W : kMaxWant];
+    for (size_t j = 0; j < want; ++j) top[j] = UINT64_MAX;
+    for (const Range* r = runs; r != runs + count; ++r)
+      for (uint32_t t = r->begin; t < r->end; ++t) {
+        const int64_t ddx = g_.x[t] - px, ddy = g_.y[t] - py, ddz = g_.z[t] - pz;
+        const uint64_t d = uint64_t(ddx * ddx + ddy * ddy + ddz * ddz);
+        const uint64_t key = (std::min<uint64_t>(d, UINT32_MAX - 1) << 32 | t) | -uint64_t(d == 0);
+        for (size_t j = want - 1; j > 0; --j) top[j] = std::min(top[j], std::max(top[j - 1], key));
+        top[0] = std::min(top[0], key);
+      }
+    for (size_t j = 0; j < want; ++j) out[j] = top[j];
+  }
+
+  // The 5x5x5 block around point s as 25 runs, found by binary search: for the
+  // few points whose k + 1 nearest are not all in the 3x3x3 block.
+  void gather_wide(uint32_t s) {
+    const uint64_t key = g_.key_of({g_.x[s], g_.y[s], g_.z[s]});
+    for (int dx = -2; dx <= 2; ++dx)
+      for (int dy = -2; dy <= 2; ++dy) {
+        const uint64_t first = key + dx * int64_t(g_.step_x()) + dy * int64_t(g_.step_y()) - 2;
+        auto at = std::lower_bound(g_.cell_key.begin(), g_.cell_key.end(), first);
+        auto end = std::upper_bound(at, std::min(at + 5, g_.cell_key.end()), first + 4);
+        wide_[5 * (dx + 2) + (dy + 2)] = {g_.cell_start[at - g_.cell_key.begin()], g_.cell_start[end - g_.cell_key.begin()]};
+      }
+  }
+
+  enum class Outcome { found, tie, beyond };  // beyond: the block may miss one of the nearest
+
+  // The k + 1 nearest in the given runs of cells `reach` around point s.
+  Outcome search(uint32_t s, const Range* runs, size_t count, int reach, uint64_t* top, size_t& got) const {
+    const int32_t px = g_.x[s], py = g_.y[s], pz = g_.z[s];
+    const size_t want = size_t(k_) + 1;  // one more than kept, to see a tie at the boundary
+    if (want == kWant) nearest<kWant>(runs, count, px, py, pz, top);
+    else nearest<0>(runs, count, px, py, pz, top);
+    got = 0;
+    while (got < want && top[got] != UINT64_MAX) ++got;
+    const size_t others = pts_.size() - 1;
+    if (got == others && others <= size_t(k_)) return Outcome::found;  // all points
+    auto dist = [&](size_t j) { return int64_t(top[j] >> 32); };
+    if (got < want || dist(want - 1) >= std::min<int64_t>(outside_bound(px, py, pz, reach), UINT32_MAX - 1))
+      return Outcome::beyond;
+    return dist(want - 2) < dist(want - 1) && dist(want - 2) < (int64_t(1) << 23) ? Outcome::found : Outcome::tie;
+  }
+
+  void search_point(uint32_t s) {
+    uint64_t top[kMaxWant];
+    size_t got = 0;
+    Outcome o = search(s, runs_, 9, 1, top, got);
+    if (o == Outcome::beyond) {
+      gather_wide(s);
+      o = search(s, wide_, 25, 2, top, got);
+    }
+    const uint32_t i = g_.sorted[s];
+    uint32_t* out = nn_.index.data() + size_t(i) * size_t(k_);
+    if (o != Outcome::found) { nn_.count[i] = kd_.query(i, k_, out); return; }
+    const size_t keep = std::min(got, size_t(k_));
+    for (size_t j = 0; j < keep; ++j) out[j] = g_.sorted[uint32_t(top[j])];
+    nn_.count[i] = uint8_t(keep);
+  }
+
+  const std::vector<Vec3i>& pts_;
+  const int k_;
+  NearestNeighbours& nn_;
+  KdSearch kd_;
+  CellGrid g_;
+  size_t cursor_[9];
+  Range runs_[9], wide_[25];
+};
+
 NearestNeighbours nearest_neighbours(const std::vector<Vec3i>& pts, int k) {
   NearestNeighbours nn;
   const size_t n = pts.size();
@@ -56,20 +300,13 @@ NearestNeighbours nearest_neighbours(const std::vector<Vec3i>& pts, int k) {
   nn.index.assign(n * size_t(k), 0);
   nn.count.assign(n, 0);
   if (n < 2) return nn;
-  PointAdaptor adaptor{pts};
-  KdTree tree(3, adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(16));
-  const size_t want = std::min<size_t>(size_t(k) + 1, n);
-  std::vector<uint32_t> idx(want);
-  std::vector<float> dist(want);
-  for (uint32_t i = 0; i < n; ++i) {
-    float q[3] = {float(pts[i].x), float(pts[i].y), float(pts[i].z)};
-    size_t got = tree.knnSearch(q, want, idx.data(), dist.data());
-    uint32_t* out = nn.index.data() + size_t(i) * size_t(k);
-    uint8_t c = 0;
-    for (size_t j = 0; j < got && c < k; ++j)
-      if (idx[j] != i) out[c++] = idx[j];
-    nn.count[i] = c;
+  if (k < 1 || size_t(k) + 1 > CellSearch::kMaxWant) {
+    KdSearch kd(pts, k);
+    for (uint32_t i = 0; i < n; ++i) nn.count[i] = kd.query(i, k, nn.index.data() + size_t(i) * size_t(k));
+    return nn;
   }
+  CellSearch search(pts, k, nn);
+  search.run();
   return nn;
 }
 
@@ -77,28 +314,42 @@ NearestNeighbours nearest_neighbours(const std::vector<Vec3i>& pts, int k) {
 // sorted by length (then index) so that a row's first entries are its shortest.
 void symmetric_rows(const std::vector<Vec3i>& pts, const NearestNeighbours& nn, EdgeGraph& g) {
   const uint32_t n = uint32_t(pts.size());
+  const size_t k = size_t(nn.k);
   // i -> j is kept at i always, and mirrored at j unless j lists i itself.
+  std::vector<uint8_t> mirror(n * k, 0);
   std::vector<uint32_t> degree(n, 0);
   for (uint32_t i = 0; i < n; ++i)
-    for (const uint32_t* p = nn.of(i); p != nn.of(i) + nn.count[i]; ++p) {
+    for (uint32_t s = 0; s < nn.count[i]; ++s) {
+      const uint32_t j = nn.of(i)[s];
       ++degree[i];
-      if (!nn.contains(*p, i)) ++degree[*p];
+      if (!nn.contains(j, i)) { mirror[i * k + s] = 1; ++degree[j]; }
     }
   g.offsets.assign(n + 1, 0);
   for (uint32_t v = 0; v < n; ++v) g.offsets[v + 1] = g.offsets[v] + degree[v];
   g.adjacency.resize(g.offsets[n]);
   for (uint32_t v = 0; v < n; ++v) degree[v] = g.offsets[v];  // reused as fill cursors
   for (uint32_t i = 0; i < n; ++i)
-    for (const uint32_t* p = nn.of(i); p != nn.of(i) + nn.count[i]; ++p) {
-      g.adjacency[degree[i]++] = *p;
-      if (!nn.contains(*p, i)) g.adjacency[degree[*p]++] = i;
+    for (uint32_t s = 0; s < nn.count[i]; ++s) {
+      const uint32_t j = nn.of(i)[s];
+      g.adjacency[degree[i]++] = j;
+      if (mirror[i * k + s]) g.adjacency[degree[j]++] = i;
     }
-  for (uint32_t v = 0; v < n; ++v)
-    std::sort(g.adjacency.begin() + g.offsets[v], g.adjacency.begin() + g.offsets[v + 1],
-              [&](uint32_t a, uint32_t b) {
-                int64_t la = norm2(pts[a] - pts[v]), lb = norm2(pts[b] - pts[v]);
-                return la != lb ? la < lb : a < b;
-              });
+  // Each row by (length, index), the lengths computed once per entry.
+  struct Entry { int64_t length; uint32_t w; };
+  std::vector<Entry> row;
+  for (uint32_t v = 0; v < n; ++v) {
+    const uint32_t begin = g.offsets[v], end = g.offsets[v + 1];
+    row.clear();
+    for (uint32_t i = begin; i < end; ++i) row.push_back({norm2(pts[g.adjacency[i]] - pts[v]), g.adjacency[i]});
+    for (size_t a = 1; a < row.size(); ++a) {  // insertion sort: rows are short
+      const Entry e = row[a];
+      size_t b = a;
+      for (; b > 0 && (row[b - 1].length > e.length || (row[b - 1].length == e.length && row[b - 1].w > e.w)); --b)
+        row[b] = row[b - 1];
+      row[b] = e;
+    }
+    for (uint32_t i = begin; i < end; ++i) g.adjacency[i] = row[i - begin].w;
+  }
 }
 
 // Boruvka over the sorted rows: in every round each tree of the forest takes its
