@@ -83,18 +83,18 @@ struct AxisFrame { int axis[3]; int32_t sign[3]; };
 
 constexpr AxisFrame kGridAxes{{0, 1, 2}, {1, 1, 1}};
 
-AxisFrame axis_frame(const CorrectionContext& ctx) {
-  const double n[3] = {ctx.normal.x, ctx.normal.y, ctx.normal.z};
+// The axis most aligned with the normal (the first of equals), then the other two
+// in grid order; written with selects rather than a loop, as it runs per point.
+inline AxisFrame axis_frame(const CorrectionContext& ctx) {
+  const Vec3d& n = ctx.normal;
+  const double ax = std::fabs(n.x), ay = std::fabs(n.y), az = std::fabs(n.z);
+  const int a01 = ay > ax ? 1 : 0;
+  const int a0 = az > (a01 ? ay : ax) ? 2 : a01;
+  static constexpr int kOthers[3][2] = {{1, 2}, {0, 2}, {0, 1}};
   const int32_t e[3] = {ctx.edge.x, ctx.edge.y, ctx.edge.z};
-  int a0 = 0;
-  for (int i = 1; i < 3; ++i)
-    if (std::fabs(n[i]) > std::fabs(n[a0])) a0 = i;
-  AxisFrame f;
-  f.axis[0] = a0;
-  f.sign[0] = n[a0] < 0 ? -1 : 1;
-  for (int k = 1, i = 0; i < 3; ++i)
-    if (i != a0) { f.axis[k] = i; f.sign[k] = e[i] < 0 ? -1 : 1; ++k; }
-  return f;
+  const double na0 = a0 == 0 ? n.x : a0 == 1 ? n.y : n.z;
+  const int i1 = kOthers[a0][0], i2 = kOthers[a0][1];
+  return AxisFrame{{a0, i1, i2}, {na0 < 0 ? -1 : 1, e[i1] < 0 ? -1 : 1, e[i2] < 0 ? -1 : 1}};
 }
 
 int32_t& component(Vec3i& v, int i) { return i == 0 ? v.x : i == 1 ? v.y : v.z; }

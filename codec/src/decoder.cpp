@@ -121,9 +121,15 @@ class ChunkDecoder {
         stack_.pop_back();
         continue;
       }
+      // Room for one more frame first, so that the reference to the parent stays
+      // valid across the push below (no per-point copy of the frame).
+      if (stack_.size() == stack_.capacity()) {
+        stack_.reserve(stack_.size() * 2 + 64);
+        continue;  // f was invalidated; take it again
+      }
       const Predictor p = Predictor(symbols_[f.next++]);
       --pending_;
-      const Frame parent = f;  // copied: push_back below may move the stack
+      const Frame& parent = f;
       const Vec3i pred = predict_one(p, parent.edge, parent.normal);
       const Vec3i c = correction({p, parent.normal, parent.edge, parent.correction_class});
       int64_t ex = int64_t(pred.x) + c.x, ey = int64_t(pred.y) + c.y, ez = int64_t(pred.z) + c.z;
