@@ -83,6 +83,22 @@ TEST_CASE("determinism: the same input gives the same bytes", "[roundtrip]") {
   CHECK(encode_or_fail(p, ptz::Coder::automatic) == encode_or_fail(p, ptz::Coder::automatic));
 }
 
+TEST_CASE("determinism: candidate encodings on threads give the same bytes as on one", "[roundtrip]") {
+  for (const Points& p : {wavy_grid(70, 60), concat(random_sphere(2000), plane_grid(30, 30))}) {
+    std::vector<double> xyz(p.begin(), p.end());
+    std::vector<uint8_t> one, many;
+    ptz::EncodeOptions opt;
+    ptz::EncodeStats st1, st4;
+    REQUIRE(ptz::encode(xyz.data(), xyz.size() / 3, opt, one, &st1).ok());
+    opt.threads = 4;
+    REQUIRE(ptz::encode(xyz.data(), xyz.size() / 3, opt, many, &st4).ok());
+    CHECK(one == many);
+    CHECK(st1.axial_bytes == st4.axial_bytes);
+    CHECK(st1.radial_bytes == st4.radial_bytes);
+    CHECK(st1.coder == st4.coder);
+  }
+}
+
 TEST_CASE("lossless re-encoding: decode, encode again and decode give the same points", "[roundtrip]") {
   Points p = concat(wavy_grid(50, 50), random_noise(200));
   std::vector<uint8_t> first = encode_or_fail(p, ptz::Coder::automatic);
