@@ -113,6 +113,20 @@ void AxialCoder::encode(RangeEncoder& rc, const CorrectionContext& ctx, Vec3i c)
   }
 }
 
+float AxialCoder::cost(const CorrectionContext& ctx, Vec3i c) const {
+  const AxisFrame f = rich_ ? axis_frame(ctx) : kGridAxes;
+  uint8_t cls = rich_ ? ctx.parent_class : 0;
+  uint64_t sum = 0;
+  float bits = 0;
+  for (int k = 0; k < 3; ++k) {
+    int32_t v = component(c, f.axis[k]) * f.sign[k];
+    bits += model_[ctx.predictor][k][cls].cost(v);
+    sum += magnitude(v);
+    cls = rich_ ? magnitude_class(sum) : 0;
+  }
+  return bits;
+}
+
 Vec3i AxialCoder::decode(RangeDecoder& rc, const CorrectionContext& ctx) {
   const AxisFrame f = rich_ ? axis_frame(ctx) : kGridAxes;
   uint8_t cls = rich_ ? ctx.parent_class : 0;
@@ -134,6 +148,13 @@ void RadialCoder::encode(RangeEncoder& rc, const CorrectionContext& ctx, Vec3i c
   if (r > uint32_t(kRadialMaxShell)) { escape_.encode(rc, ctx, c); return; }
   const auto& s = shells::shell(r);
   rc.encode_uniform(shells::index_of(c, r), uint32_t(s.size()));
+}
+
+float RadialCoder::cost(const CorrectionContext& ctx, Vec3i c) const {
+  uint32_t r = rounded_length(c);
+  float bits = length_[ctx.predictor][rich_ ? ctx.parent_class : 0].cost(r);
+  if (r > uint32_t(kRadialMaxShell)) return bits + escape_.cost(ctx, c);
+  return bits + float(std::log2(double(shells::shell(r).size())));
 }
 
 Vec3i RadialCoder::decode(RangeDecoder& rc, const CorrectionContext& ctx) {

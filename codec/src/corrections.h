@@ -66,6 +66,7 @@ class AxialCoder {
   explicit AxialCoder(ContextSet c) : rich_(c == ContextSet::rich) {}
   void encode(RangeEncoder& rc, const CorrectionContext& ctx, Vec3i c);
   Vec3i decode(RangeDecoder& rc, const CorrectionContext& ctx);
+  float cost(const CorrectionContext& ctx, Vec3i c) const;  // bits encode would take now
 
  private:
   bool rich_;
@@ -77,6 +78,7 @@ class RadialCoder {
   explicit RadialCoder(ContextSet c) : rich_(c == ContextSet::rich), escape_(c) {}
   void encode(RangeEncoder& rc, const CorrectionContext& ctx, Vec3i c);
   Vec3i decode(RangeDecoder& rc, const CorrectionContext& ctx);
+  float cost(const CorrectionContext& ctx, Vec3i c) const;
 
  private:
   bool rich_;

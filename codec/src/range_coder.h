@@ -30,6 +30,10 @@ struct BitModel {
   }
 };
 
+// Bits an adaptive decision would cost now, -log2 P(bit), for the encoder's
+// rate-based choices (not part of the format).
+float bit_cost(const BitModel& m, int bit);
+
 constexpr uint32_t kTop = 1u << 24;
 constexpr uint32_t kMaxUniform = 1u << 16;  // largest alphabet encode_uniform accepts
 
@@ -147,6 +151,7 @@ class UIntModel {
   static constexpr int kMaxLength = 33;  // values up to 2^32 - 1
   void encode(RangeEncoder& rc, uint32_t v);
   uint32_t decode(RangeDecoder& rc);
+  float cost(uint32_t v) const;  // bits encode(v) would take now
 
  private:
   BitModel length_[kMaxLength];
@@ -160,6 +165,10 @@ class IntModel {
     uint32_t m = v < 0 ? uint32_t(-int64_t(v)) : uint32_t(v);
     magnitude.encode(rc, m);
     if (m) rc.encode_bit(sign, v < 0);
+  }
+  float cost(int32_t v) const {
+    uint32_t m = v < 0 ? uint32_t(-int64_t(v)) : uint32_t(v);
+    return magnitude.cost(m) + (m ? bit_cost(sign, v < 0) : 0.0f);
   }
   int32_t decode(RangeDecoder& rc) {
     uint32_t m = magnitude.decode(rc);
@@ -189,6 +198,22 @@ inline void UIntModel::encode(RangeEncoder& rc, uint32_t v) {
   uint32_t lowbits = v & ((1u << low) - 1);
   if (low > 16) { rc.encode_direct(lowbits >> 16, low - 16); rc.encode_direct(lowbits & 0xFFFF, 16); }
   else rc.encode_direct(lowbits, low);
+}
+
+inline float UIntModel::cost(uint32_t v) const {
+  int k = 0;
+  while (k < 32 && (v >> k)) ++k;
+  float bits = 0;
+  for (int i = 0; i < k; ++i) bits += bit_cost(length_[i], 1);
+  if (k < kMaxLength - 1) bits += bit_cost(length_[k], 0);
+  if (k < 2) return bits;
+  int rest = k - 1, node = 0, top = rest < 2 ? rest : 2;
+  for (int i = 0; i < top; ++i) {
+    int bit = (v >> (rest - 1 - i)) & 1;
+    bits += bit_cost(mantissa_[k][i == 0 ? 0 : 1 + node], bit);
+    node = bit;
+  }
+  return bits + float(rest - top);
 }
 
 inline uint32_t UIntModel::decode(RangeDecoder& rc) {

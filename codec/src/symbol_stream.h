@@ -26,6 +26,13 @@ class SymbolCoder {
     rc.encode_bit(c.high, hi);
     rc.encode_bit(c.low[hi], sym & 1);
   }
+  // Bits encode would take now (for the encoder's choices).
+  float cost(uint8_t own, uint8_t prev, uint8_t sym) const {
+    const Ctx& c = ctx_[own == kForward][prev];
+    if (sym == kTerminator) return bit_cost(c.terminal, 1);
+    const int hi = sym >> 1;
+    return bit_cost(c.terminal, 0) + bit_cost(c.high, hi) + bit_cost(c.low[hi], sym & 1);
+  }
   uint8_t decode(RangeDecoder& rc, uint8_t own, uint8_t prev) {
     Ctx& c = ctx_[own == kForward][prev];
     if (rc.decode_bit(c.terminal)) return kTerminator;
