@@ -60,11 +60,23 @@ void build(uint32_t r) {
       for (int z = a > 1 ? a : 1; z <= b; ++z) out.push_back({int8_t(x), int8_t(y), int8_t(z)});
     }
 }
+
+std::array<float, kRadialMaxShell + 1> g_log2_size;
+
+void build_with_size(uint32_t r) {
+  build(r);
+  g_log2_size[r] = float(std::log2(double(g_shells[r].size())));
+}
 }  // namespace
 
 const std::vector<Entry>& shell(uint32_t r) {
-  std::call_once(g_built[r], build, r);
+  std::call_once(g_built[r], build_with_size, r);
   return g_shells[r];
+}
+
+float log2_size(uint32_t r) {
+  shell(r);
+  return g_log2_size[r];
 }
 
 uint32_t index_of(Vec3i c, uint32_t r) {
@@ -154,7 +166,7 @@ float RadialCoder::cost(const CorrectionContext& ctx, Vec3i c) const {
   uint32_t r = rounded_length(c);
   float bits = length_[ctx.predictor][rich_ ? ctx.parent_class : 0].cost(r);
   if (r > uint32_t(kRadialMaxShell)) return bits + escape_.cost(ctx, c);
-  return bits + float(std::log2(double(shells::shell(r).size())));
+  return bits + shells::log2_size(r);
 }
 
 Vec3i RadialCoder::decode(RangeDecoder& rc, const CorrectionContext& ctx) {

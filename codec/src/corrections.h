@@ -32,6 +32,7 @@ namespace shells {
 struct Entry { int8_t x, y, z; };
 const std::vector<Entry>& shell(uint32_t r);  // r <= kRadialMaxShell
 uint32_t index_of(Vec3i c, uint32_t r);       // c must have rounded length r
+float log2_size(uint32_t r);                  // log2 of shell(r).size(), for the encoder's choices
 }  // namespace shells
 
 // What encoder and decoder both know about a correction before it is coded: the

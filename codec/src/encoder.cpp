@@ -114,6 +114,10 @@ struct Candidate {
 void write_streams(const UniquePoints& u, const Plan& plan, int bits, Candidate& cand) {
   const size_t n = u.points.size();
   cand.streams.assign(3, {});
+  // Room for the streams up front (address space only; pages are touched as the
+  // bytes come), so that they are never copied while they grow.
+  cand.streams[0].reserve(n / 2 + 64);
+  cand.streams[1].reserve(4 * n + 64);
   RangeEncoder tree(cand.streams[0]), geom(cand.streams[1]), dup(cand.streams[2]);
   auto models = std::make_unique<ChunkModels>(cand.contexts);
   ChunkModels& m = *models;

@@ -31,8 +31,14 @@ struct BitModel {
 };
 
 // Bits an adaptive decision would cost now, -log2 P(bit), for the encoder's
-// rate-based choices (not part of the format).
-float bit_cost(const BitModel& m, int bit);
+// rate-based choices (not part of the format): P quantised to 1/4096.
+const float* bit_cost_table();  // 4096 entries, range_coder.cpp
+inline float bit_cost(const BitModel& m, int bit) {
+  static const float* const table = bit_cost_table();
+  const uint32_t p0 = m.p0();
+  const uint32_t p = (bit ? 65536 - p0 : p0) >> 4;
+  return table[p > 4095 ? 4095 : p];
+}
 
 constexpr uint32_t kTop = 1u << 24;
 constexpr uint32_t kMaxUniform = 1u << 16;  // largest alphabet encode_uniform accepts
