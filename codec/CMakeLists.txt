@@ -16,6 +16,7 @@ set(PTZ_ENCODE_SOURCES
   src/edge_graph.cpp
   src/spanning_tree.cpp
   src/encoder.cpp
+  src/rate.cpp
 )
 
 add_library(ptz_decode STATIC ${PTZ_DECODE_SOURCES})

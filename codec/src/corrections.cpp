@@ -60,23 +60,11 @@ void build(uint32_t r) {
       for (int z = a > 1 ? a : 1; z <= b; ++z) out.push_back({int8_t(x), int8_t(y), int8_t(z)});
     }
 }
-
-std::array<float, kRadialMaxShell + 1> g_log2_size;
-
-void build_with_size(uint32_t r) {
-  build(r);
-  g_log2_size[r] = float(std::log2(double(g_shells[r].size())));
-}
 }  // namespace
 
 const std::vector<Entry>& shell(uint32_t r) {
-  std::call_once(g_built[r], build_with_size, r);
+  std::call_once(g_built[r], build, r);
   return g_shells[r];
-}
-
-float log2_size(uint32_t r) {
-  shell(r);
-  return g_log2_size[r];
 }
 
 uint32_t index_of(Vec3i c, uint32_t r) {
@@ -90,65 +78,29 @@ uint32_t index_of(Vec3i c, uint32_t r) {
 }
 }  // namespace shells
 
-namespace {
-struct AxisFrame { int axis[3]; int32_t sign[3]; };
-
-constexpr AxisFrame kGridAxes{{0, 1, 2}, {1, 1, 1}};
-
-// The axis most aligned with the normal (the first of equals), then the other two
-// in grid order; written with selects rather than a loop, as it runs per point.
-inline AxisFrame axis_frame(const CorrectionContext& ctx) {
-  const Vec3d& n = ctx.normal;
-  const double ax = std::fabs(n.x), ay = std::fabs(n.y), az = std::fabs(n.z);
-  const int a01 = ay > ax ? 1 : 0;
-  const int a0 = az > (a01 ? ay : ax) ? 2 : a01;
-  static constexpr int kOthers[3][2] = {{1, 2}, {0, 2}, {0, 1}};
-  const int32_t e[3] = {ctx.edge.x, ctx.edge.y, ctx.edge.z};
-  const double na0 = a0 == 0 ? n.x : a0 == 1 ? n.y : n.z;
-  const int i1 = kOthers[a0][0], i2 = kOthers[a0][1];
-  return AxisFrame{{a0, i1, i2}, {na0 < 0 ? -1 : 1, e[i1] < 0 ? -1 : 1, e[i2] < 0 ? -1 : 1}};
-}
-
-int32_t& component(Vec3i& v, int i) { return i == 0 ? v.x : i == 1 ? v.y : v.z; }
-uint64_t magnitude(int32_t v) { return v < 0 ? uint64_t(-int64_t(v)) : uint64_t(v); }
-}  // namespace
 
 void AxialCoder::encode(RangeEncoder& rc, const CorrectionContext& ctx, Vec3i c) {
-  const AxisFrame f = rich_ ? axis_frame(ctx) : kGridAxes;
+  const frame::AxisFrame f = rich_ ? frame::axis_frame(ctx) : frame::kGridAxes;
   uint8_t cls = rich_ ? ctx.parent_class : 0;
   uint64_t sum = 0;
   for (int k = 0; k < 3; ++k) {
-    int32_t v = component(c, f.axis[k]) * f.sign[k];
+    int32_t v = frame::component(c, f.axis[k]) * f.sign[k];
     model_[ctx.predictor][k][cls].encode(rc, v);
-    sum += magnitude(v);
+    sum += frame::magnitude(v);
     cls = rich_ ? magnitude_class(sum) : 0;
   }
-}
-
-float AxialCoder::cost(const CorrectionContext& ctx, Vec3i c) const {
-  const AxisFrame f = rich_ ? axis_frame(ctx) : kGridAxes;
-  uint8_t cls = rich_ ? ctx.parent_class : 0;
-  uint64_t sum = 0;
-  float bits = 0;
-  for (int k = 0; k < 3; ++k) {
-    int32_t v = component(c, f.axis[k]) * f.sign[k];
-    bits += model_[ctx.predictor][k][cls].cost(v);
-    sum += magnitude(v);
-    cls = rich_ ? magnitude_class(sum) : 0;
-  }
-  return bits;
 }
 
 Vec3i AxialCoder::decode(RangeDecoder& rc, const CorrectionContext& ctx) {
-  const AxisFrame f = rich_ ? axis_frame(ctx) : kGridAxes;
+  const frame::AxisFrame f = rich_ ? frame::axis_frame(ctx) : frame::kGridAxes;
   uint8_t cls = rich_ ? ctx.parent_class : 0;
   uint64_t sum = 0;
   Vec3i c;
   for (int k = 0; k < 3; ++k) {
     int32_t v = model_[ctx.predictor][k][cls].decode(rc);
     if (v == INT32_MIN) { rc.invalid = true; v = 0; }
-    component(c, f.axis[k]) = v * f.sign[k];
-    sum += magnitude(v);
+    frame::component(c, f.axis[k]) = v * f.sign[k];
+    sum += frame::magnitude(v);
     cls = rich_ ? magnitude_class(sum) : 0;
   }
   return c;
@@ -160,13 +112,6 @@ void RadialCoder::encode(RangeEncoder& rc, const CorrectionContext& ctx, Vec3i c
   if (r > uint32_t(kRadialMaxShell)) { escape_.encode(rc, ctx, c); return; }
   const auto& s = shells::shell(r);
   rc.encode_uniform(shells::index_of(c, r), uint32_t(s.size()));
-}
-
-float RadialCoder::cost(const CorrectionContext& ctx, Vec3i c) const {
-  uint32_t r = rounded_length(c);
-  float bits = length_[ctx.predictor][rich_ ? ctx.parent_class : 0].cost(r);
-  if (r > uint32_t(kRadialMaxShell)) return bits + escape_.cost(ctx, c);
-  return bits + shells::log2_size(r);
 }
 
 Vec3i RadialCoder::decode(RangeDecoder& rc, const CorrectionContext& ctx) {

@@ -10,6 +10,7 @@
 //          axially after its length (sparse scans fall back to axial this way).
 #pragma once
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -32,7 +33,6 @@ namespace shells {
 struct Entry { int8_t x, y, z; };
 const std::vector<Entry>& shell(uint32_t r);  // r <= kRadialMaxShell
 uint32_t index_of(Vec3i c, uint32_t r);       // c must have rounded length r
-float log2_size(uint32_t r);                  // log2 of shell(r).size(), for the encoder's choices
 }  // namespace shells
 
 // What encoder and decoder both know about a correction before it is coded: the
@@ -62,6 +62,30 @@ inline uint8_t magnitude_class(Vec3i c) {
 // two, signed along the parent edge.  A permutation keeps corrections integer.  Each
 // component's model is chosen by predictor, position and the size of what came
 // before it (the parent's correction, then this correction's earlier components).
+// The context frame of the axial coder, shared by its coding and its cost.
+namespace frame {
+struct AxisFrame { int axis[3]; int32_t sign[3]; };
+
+constexpr AxisFrame kGridAxes{{0, 1, 2}, {1, 1, 1}};
+
+// The axis most aligned with the normal (the first of equals), then the other two
+// in grid order; written with selects rather than a loop, as it runs per point.
+inline AxisFrame axis_frame(const CorrectionContext& ctx) {
+  const Vec3d& n = ctx.normal;
+  const double ax = std::fabs(n.x), ay = std::fabs(n.y), az = std::fabs(n.z);
+  const int a01 = ay > ax ? 1 : 0;
+  const int a0 = az > (a01 ? ay : ax) ? 2 : a01;
+  static constexpr int kOthers[3][2] = {{1, 2}, {0, 2}, {0, 1}};
+  const int32_t e[3] = {ctx.edge.x, ctx.edge.y, ctx.edge.z};
+  const double na0 = a0 == 0 ? n.x : a0 == 1 ? n.y : n.z;
+  const int i1 = kOthers[a0][0], i2 = kOthers[a0][1];
+  return AxisFrame{{a0, i1, i2}, {na0 < 0 ? -1 : 1, e[i1] < 0 ? -1 : 1, e[i2] < 0 ? -1 : 1}};
+}
+
+inline int32_t& component(Vec3i& v, int i) { return i == 0 ? v.x : i == 1 ? v.y : v.z; }
+inline uint64_t magnitude(int32_t v) { return v < 0 ? uint64_t(-int64_t(v)) : uint64_t(v); }
+}  // namespace frame
+
 class AxialCoder {
  public:
   explicit AxialCoder(ContextSet c) : rich_(c == ContextSet::rich) {}

@@ -1,0 +1,54 @@
+// What the encoder's rate-based choices price symbols with: the bits each coder
+// would spend on a value in its models' current state.  Encoder only (the
+// decoder library does not link this file).
+#include <array>
+#include <cmath>
+#include <mutex>
+
+#include "corrections.h"
+#include "range_coder.h"
+
+namespace ptz {
+
+// -log2(p / 2^16) at the midpoint of each 1/4096 step.
+const float* bit_cost_table() {
+  static const std::array<float, 4096> t = [] {
+    std::array<float, 4096> c{};
+    for (int i = 0; i < 4096; ++i) c[i] = float(-std::log2((i + 0.5) / 4096.0));
+    return c;
+  }();
+  return t.data();
+}
+
+namespace {
+// log2 K(r), the bits of a radial index on shell r.
+float shell_bits(uint32_t r) {
+  static std::array<float, kRadialMaxShell + 1> bits;
+  static std::array<std::once_flag, kRadialMaxShell + 1> done;
+  std::call_once(done[r], [r] { bits[r] = float(std::log2(double(shells::shell(r).size()))); });
+  return bits[r];
+}
+}  // namespace
+
+float AxialCoder::cost(const CorrectionContext& ctx, Vec3i c) const {
+  const frame::AxisFrame f = rich_ ? frame::axis_frame(ctx) : frame::kGridAxes;
+  uint8_t cls = rich_ ? ctx.parent_class : 0;
+  uint64_t sum = 0;
+  float bits = 0;
+  for (int k = 0; k < 3; ++k) {
+    int32_t v = frame::component(c, f.axis[k]) * f.sign[k];
+    bits += model_[ctx.predictor][k][cls].cost(v);
+    sum += frame::magnitude(v);
+    cls = rich_ ? magnitude_class(sum) : 0;
+  }
+  return bits;
+}
+
+float RadialCoder::cost(const CorrectionContext& ctx, Vec3i c) const {
+  uint32_t r = rounded_length(c);
+  float bits = length_[ctx.predictor][rich_ ? ctx.parent_class : 0].cost(r);
+  if (r > uint32_t(kRadialMaxShell)) return bits + escape_.cost(ctx, c);
+  return bits + shell_bits(r);
+}
+
+}  // namespace ptz
