@@ -7,6 +7,7 @@
 #include <tuple>
 
 #include "corrections.h"
+#include "symbol_stream.h"
 
 using namespace ptz;
 
@@ -71,5 +72,38 @@ TEST_CASE("corrections: axial and radial round-trip short and long corrections",
     RadialCoder rad(set);
     for (auto& [p, c] : cs) REQUIRE((radial ? rad.decode(dec, p) : ax.decode(dec, p)) == c);
     CHECK_FALSE(dec.failed());
+  }
+}
+
+// The encoder picks predictors by the bits the coders would spend (rate.cpp): those
+// prices must be what the coders then actually spend.
+TEST_CASE("rate: cost() predicts the coded size of corrections and symbols", "[corrections][rate]") {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> unit(-1, 1);
+  std::geometric_distribution<int> small(0.35);
+  for (int mode = 0; mode < 4; ++mode) {
+    const bool radial = mode & 1;
+    const ContextSet set = mode & 2 ? ContextSet::rich : ContextSet::simple;
+    std::vector<uint8_t> buf;
+    RangeEncoder enc(buf);
+    AxialCoder ax(set);
+    RadialCoder rad(set);
+    SymbolCoder sym;
+    double predicted = 0;
+    for (int i = 0; i < 30000; ++i) {
+      auto comp = [&] { int v = i % 50 == 0 ? int(unit(rng) * 3000) : small(rng); return rng() & 1 ? -v : v; };
+      CorrectionContext ctx{Predictor(i % 4), Vec3d{unit(rng), unit(rng), unit(rng)}, Vec3i{comp(), comp(), comp()},
+                            uint8_t(i % kMagnitudeClasses)};
+      const Vec3i c{comp(), comp(), comp()};
+      predicted += radial ? rad.cost(ctx, c) : ax.cost(ctx, c);
+      radial ? rad.encode(enc, ctx, c) : ax.encode(enc, ctx, c);
+      const uint8_t own = uint8_t(i % 5), prev = uint8_t((i / 5) % 5), s = uint8_t(i % 7 < 4 ? 3 : i % 5);
+      predicted += sym.cost(own, prev, s);
+      sym.encode(enc, own, prev, s);
+    }
+    enc.finish();
+    const double actual = 8.0 * double(buf.size());
+    INFO("mode " << mode << ": predicted " << predicted << " bits, coded " << actual);
+    CHECK(std::fabs(predicted - actual) < 0.01 * actual);
   }
 }
