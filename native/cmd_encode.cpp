@@ -60,6 +60,7 @@ void encode_one(const EncodeArgs& a, uint64_t memory_limit, int candidate_thread
   EncodeOptions opt;
   opt.bits = a.bits;
   opt.coder = a.coder;
+  opt.effort = a.effort;
   opt.max_memory = memory_limit;
   opt.threads = candidate_threads;
   std::vector<uint8_t> out;

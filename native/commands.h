@@ -14,6 +14,7 @@ struct EncodeArgs {
   std::string output, directory;
   int bits = 12;
   Coder coder = Coder::automatic;
+  int effort = 1;
   int threads = 0;  // 0: one per core
   uint64_t max_memory_mib = 0;  // 0: 80% of the machine's memory, shared by the jobs
   bool force = false;

@@ -99,6 +99,30 @@ TEST_CASE("determinism: candidate encodings on threads give the same bytes as on
   }
 }
 
+TEST_CASE("effort 2: tries more spanning trees, never a larger file, same points", "[roundtrip]") {
+  for (const Points& p : {wavy_grid(60, 50), concat(random_sphere(1500), plane_grid(25, 25)), random_noise(800)}) {
+    std::vector<double> xyz(p.begin(), p.end());
+    ptz::EncodeOptions opt;
+    std::vector<uint8_t> one, two;
+    REQUIRE(ptz::encode(xyz.data(), xyz.size() / 3, opt, one).ok());
+    opt.effort = 2;
+    REQUIRE(ptz::encode(xyz.data(), xyz.size() / 3, opt, two).ok());
+    CHECK(two.size() <= one.size());
+    ptz::Cloud a, b;
+    REQUIRE(ptz::decode(one.data(), one.size(), a).ok());
+    REQUIRE(ptz::decode(two.data(), two.size(), b).ok());
+    CHECK(decoded_grid(a) == decoded_grid(b));
+  }
+  std::vector<uint8_t> out;
+  ptz::EncodeOptions bad;
+  bad.effort = 3;
+  const double xyz[3] = {0, 0, 0};
+  ptz::Status s = ptz::encode(xyz, 1, bad, out);
+  CHECK_FALSE(s.ok());
+  CHECK(s.message.find("effort") != std::string::npos);
+  CHECK(out.empty());
+}
+
 TEST_CASE("lossless re-encoding: decode, encode again and decode give the same points", "[roundtrip]") {
   Points p = concat(wavy_grid(50, 50), random_noise(200));
   std::vector<uint8_t> first = encode_or_fail(p, ptz::Coder::automatic);

@@ -206,6 +206,21 @@ std::vector<Candidate> write_candidates(const UniquePoints& u, const Plan& plan,
   return all;
 }
 
+// The tree costs tried at each effort level.  Effort 1 is the paper's cost with the
+// lateral credit; effort 2 adds the variants that won on some shared model (a
+// search over lateral penalties 2, 3.5, 5 and base factors 0, 0.5, 1 kept the four
+// whose per-model minimum was smallest in sum).
+std::vector<TreeCost> tree_costs(int effort, int bits) {
+  const double scale = std::ldexp(1.0, bits - 12);
+  std::vector<TreeCost> costs{{kLateralPenalty12 * scale, 0.0}};
+  if (effort >= 2) {
+    costs.push_back({kLateralPenalty12 * scale, 0.5});
+    costs.push_back({2.0 * scale, 0.0});
+    costs.push_back({3.5 * scale, 0.0});
+  }
+  return costs;
+}
+
 }  // namespace
 
 Status encode_cloud(const double* xyz, size_t count, const EncodeOptions& opt, std::vector<uint8_t>& out,
@@ -213,12 +228,16 @@ Status encode_cloud(const double* xyz, size_t count, const EncodeOptions& opt, s
   out.clear();
   if (opt.coder != Coder::axial && opt.coder != Coder::radial && opt.coder != Coder::automatic)
     return Status::error("unknown correction coder");
+  if (opt.effort < 1 || opt.effort > 2) return Status::error("effort must be 1 or 2");
   if (count == 0) return Status::error("no points to encode");
   if (count >= UINT32_MAX) return Status::error("too many points for one file (at most 4294967294)");
   if (!xyz) return Status::error("null point buffer");
-  if (opt.max_memory && uint64_t(count) * kEncoderBytesPerPoint > opt.max_memory)
+  // Effort 2 keeps the neighbour graph and one finished candidate while it tries
+  // the other trees (measured: about 65 bytes per point more).
+  const uint64_t per_point = kEncoderBytesPerPoint + (opt.effort >= 2 ? 100 : 0);
+  if (opt.max_memory && uint64_t(count) * per_point > opt.max_memory)
     return Status::error("too many points for the memory limit: encoding " + std::to_string(count) +
-                         " points needs about " + std::to_string(uint64_t(count) * kEncoderBytesPerPoint >> 20) +
+                         " points needs about " + std::to_string(uint64_t(count) * per_point >> 20) +
                          " MiB, the limit is " + std::to_string(opt.max_memory >> 20) + " MiB");
   Grid grid;
   if (std::string e = make_grid(xyz, count, opt.bits, grid); !e.empty()) return Status::error(e);
@@ -232,15 +251,38 @@ Status encode_cloud(const double* xyz, size_t count, const EncodeOptions& opt, s
   st.points = count;
   st.unique_points = u.points.size();
 
-  SpanningForest forest;
-  Plan plan;
-  {
-    EdgeGraph graph = build_edge_graph(u.points);
-    st.parts = graph.part_root.size();
-    for (double l : graph.part_L) st.max_L = std::max(st.max_L, l);
-    forest = build_spanning_forest(u.points, graph, std::ldexp(kLateralPenalty12, grid.bits - 12));
-    edges_and_normals(u.points, forest, plan);
-    child_lists(forest, graph.part_root, plan);
+  // The graph is built once; each tree cost the effort level allows gives a forest
+  // and its candidate encodings, and the smallest file over all of them is kept.
+  EdgeGraph graph = build_edge_graph(u.points);
+  st.parts = graph.part_root.size();
+  for (double l : graph.part_L) st.max_L = std::max(st.max_L, l);
+  // The smallest candidate so far, and the best size per coder with its tree.
+  Candidate kept;
+  size_t kept_axial = 0, kept_radial = 0;
+  auto bytes = [](const Candidate& c) { return c.streams[0].size() + c.streams[1].size() + c.streams[2].size(); };
+  const std::vector<TreeCost> costs = tree_costs(opt.effort, grid.bits);
+  for (size_t t = 0; t < costs.size(); ++t) {
+    Plan plan;
+    {
+      const SpanningForest forest = build_spanning_forest(u.points, graph, costs[t]);
+      edges_and_normals(u.points, forest, plan);
+      child_lists(forest, graph.part_root, plan);
+    }
+    // The last forest is built: the graph's memory goes before the candidates'
+    // comes (the peak per point stays that of one forest and its candidates).
+    if (t + 1 == costs.size()) graph = EdgeGraph{};
+    std::vector<Candidate> candidates = write_candidates(u, plan, opt, grid.bits);
+    size_t b = 0, axial = 0, radial = 0;
+    for (size_t i = 0; i < candidates.size(); ++i) {
+      if (bytes(candidates[i]) < bytes(candidates[b])) b = i;
+      size_t& per_coder = candidates[i].coder == Coder::axial ? axial : radial;
+      if (!per_coder || bytes(candidates[i]) < per_coder) per_coder = bytes(candidates[i]);
+    }
+    if (kept.streams.empty() || bytes(candidates[b]) < bytes(kept)) {
+      kept = std::move(candidates[b]);
+      kept_axial = axial;
+      kept_radial = radial;
+    }
   }
 
   Header h;
@@ -255,16 +297,10 @@ Status encode_cloud(const double* xyz, size_t count, const EncodeOptions& opt, s
   chunk.max_L = float(st.max_L);
   const uint16_t flags = chunk.points != chunk.unique_points ? kFlagDuplicates : 0;
 
-  // Both context sets with each requested coder; the smallest file is kept (and
-  // reported per coder).
-  std::vector<Candidate> candidates = write_candidates(u, plan, opt, grid.bits);
-  Candidate* best = nullptr;
-  auto bytes = [](const Candidate& c) { return c.streams[0].size() + c.streams[1].size() + c.streams[2].size(); };
-  for (Candidate& c : candidates) {
-    size_t& per_coder = c.coder == Coder::axial ? st.axial_bytes : st.radial_bytes;
-    if (!per_coder || bytes(c) < per_coder) per_coder = bytes(c);
-    if (!best || bytes(c) < bytes(*best)) best = &c;
-  }
+  // Sizes per coder are those of the kept tree's candidates.
+  Candidate* best = &kept;
+  st.axial_bytes = kept_axial;
+  st.radial_bytes = kept_radial;
   ChunkEntry e = chunk;
   e.tree_bytes = uint32_t(best->streams[0].size());
   e.geometry_bytes = uint32_t(best->streams[1].size());

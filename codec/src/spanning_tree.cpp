@@ -69,10 +69,10 @@ class CandidateHeap {
 // computes, so the costs, and therefore the tree, are bit for bit the same.
 class EdgeCost {
  public:
-  explicit EdgeCost(double lateral_penalty) : penalty_(lateral_penalty) {
+  explicit EdgeCost(const TreeCost& c) : penalty_(c.lateral_penalty), base_factor_(c.base_factor) {
     for (int m = 0; m < kTable; ++m) {
       forward_log_[m] = std::log(std::sqrt(double(m)) + 1.0);
-      lateral_log_[m] = std::log(lateral_penalty + std::sqrt(double(m)) + 1.0);
+      lateral_log_[m] = std::log(penalty_ + std::sqrt(double(m)) + 1.0);
     }
   }
 
@@ -94,20 +94,24 @@ class EdgeCost {
       log_miss = forward < kTable ? forward_log_[forward] : std::log(miss_forward + 1.0);
     else
       log_miss = lateral < kTable ? lateral_log_[lateral] : std::log(miss_lateral + 1.0);
+    if (base_factor_ > 0) {
+      const double miss_base = base_factor_ * length;
+      if (miss_base < std::min(miss_forward, miss_lateral)) log_miss = std::log(miss_base + 1.0);
+    }
     return log_miss * length;
   }
 
  private:
   static constexpr int kTable = 1024;
-  double penalty_;
+  double penalty_, base_factor_;
   Vec3i parent_edge_, left_;
   double forward_log_[kTable], lateral_log_[kTable];
 };
 
 class TreeBuilder {
  public:
-  TreeBuilder(const std::vector<Vec3i>& pts, const EdgeGraph& g, double lateral_penalty, SpanningForest& f)
-      : cost_(lateral_penalty), pts_(pts), g_(g), f_(f), edge_(pts.size()), normal_(pts.size(), kRootNormal),
+  TreeBuilder(const std::vector<Vec3i>& pts, const EdgeGraph& g, const TreeCost& cost, SpanningForest& f)
+      : cost_(cost), pts_(pts), g_(g), f_(f), edge_(pts.size()), normal_(pts.size(), kRootNormal),
         best_(pts.size(), INFINITY) {}
 
   void grow(uint32_t root) {
@@ -176,11 +180,11 @@ class TreeBuilder {
 
 }  // namespace
 
-SpanningForest build_spanning_forest(const std::vector<Vec3i>& pts, const EdgeGraph& g, double lateral_penalty) {
+SpanningForest build_spanning_forest(const std::vector<Vec3i>& pts, const EdgeGraph& g, const TreeCost& cost) {
   SpanningForest f;
   f.parent.assign(pts.size(), kNoParent);
   f.order.reserve(pts.size());
-  TreeBuilder builder(pts, g, lateral_penalty, f);
+  TreeBuilder builder(pts, g, cost, f);
   for (uint32_t root : g.part_root) builder.grow(root);
   return f;
 }

@@ -23,9 +23,17 @@ struct SpanningForest {
   std::vector<uint32_t> order;   // vertices in the order they joined, part by part
 };
 
-// `lateral_penalty`: in grid steps; the encoder uses kLateralPenalty12 * 2^(bits - 12).
+// How the tree prices an edge (encoder only; the format is unaffected).
+//  lateral_penalty: grid steps a lateral prediction counts worse than a forward one
+//                   (the encoder uses kLateralPenalty12 * 2^(bits - 12));
+//  base_factor:     0, or also credit the base predictor, whose miss is the edge
+//                   itself, at base_factor * |d_v| (a walk along a depth image often
+//                   steps back to its parent's neighbourhood).
+struct TreeCost {
+  double lateral_penalty = 5.0;
+  double base_factor = 0.0;
+};
 constexpr double kLateralPenalty12 = 5.0;
-SpanningForest build_spanning_forest(const std::vector<Vec3i>& points, const EdgeGraph& graph,
-                                     double lateral_penalty);
+SpanningForest build_spanning_forest(const std::vector<Vec3i>& points, const EdgeGraph& graph, const TreeCost& cost);
 
 }  // namespace ptz
