@@ -189,5 +189,6 @@ TEST_CASE("cli: usage errors exit 1", "[cli]") {
   CHECK(ptz("encode x.xyz --bits 30").exit == 1);
   CHECK(ptz("encode a.xyz b.xyz -o c.ptz").exit == 1);
   CHECK(ptz("encode x.xyz --coder fancy").exit == 1);
+  CHECK(ptz("encode x.xyz --effort 3").exit == 1);
   CHECK(ptz("frobnicate").exit == 1);
 }
