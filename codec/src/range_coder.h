@@ -20,11 +20,16 @@ struct BitModel {
   uint8_t seen = 0;
   uint32_t p0() const { return (uint32_t(fast) + slow) >> 1; }
   void update(int bit) {
+    if (seen == 63) {  // settled (most decisions of a large cloud): the fixed rates, no look-up
+      if (bit) { fast -= fast >> 4; slow -= slow >> 7; }
+      else { fast += (65536 - fast) >> 4; slow += (65536 - slow) >> 7; }
+      return;
+    }
     static constexpr uint8_t kSlowShift[64] = {
         1, 2, 2, 3, 3, 3, 3, 4, 4, 4, 4, 4, 4, 4, 4, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 6,
         6, 6, 6, 6, 6, 6, 6, 6, 6, 6, 6, 6, 6, 6, 6, 6, 6, 6, 6, 6, 6, 6, 6, 6, 6, 6, 6, 6, 6, 6, 6, 7};
     const int ss = kSlowShift[seen], fs = ss < 4 ? ss : 4;
-    if (seen < 63) ++seen;
+    ++seen;
     if (bit) { fast -= fast >> fs; slow -= slow >> ss; }
     else { fast += (65536 - fast) >> fs; slow += (65536 - slow) >> ss; }
   }
