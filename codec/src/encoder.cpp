@@ -111,6 +111,8 @@ struct Candidate {
 // 1.3 on the Kinect frame and 2.0 on the LiDAR terrain, whose many lateral and
 // base predictions the models price far better.)  The decoder is unaffected: it
 // reads whatever was chosen.
+constexpr size_t kMaxListPriced = 16;  // longer lists (rare) keep their per-child choice beyond this
+
 void write_streams(const UniquePoints& u, const Plan& plan, int bits, Candidate& cand) {
   const size_t n = u.points.size();
   cand.streams.assign(3, {});
@@ -126,6 +128,7 @@ void write_streams(const UniquePoints& u, const Plan& plan, int bits, Candidate&
   std::vector<uint8_t> predictor(n, kBase), cls(n, 0);
   std::vector<Vec3i> correction(n);
   std::vector<uint32_t> stack, kids;
+  std::vector<std::array<float, kPredictors>> corr_bits;  // per child and predictor
   uint32_t prev_extra = 0;
   Vec3i prev_root{};
   bool first_root = true;
@@ -153,23 +156,55 @@ void write_streams(const UniquePoints& u, const Plan& plan, int bits, Candidate&
         m.duplicates[ChunkModels::duplicate_context(prev_extra)].encode(dup, u.extra[v]);
         prev_extra = u.extra[v];
       }
-      // The children's predictors, priced with the models as they are now.
+      // The children's predictors, priced with the models as they are now: first
+      // each child alone (its correction, its symbol and a T after it), then, for a
+      // list of several, one pass that re-prices each child with the whole list's
+      // symbols as they will be coded.
       kids.assign(plan.children.begin() + plan.child_offsets[v], plan.children.begin() + plan.child_offsets[v + 1]);
       const Predictions pr = predict(plan.edge[v], plan.normal[v]);
-      for (uint32_t w : kids) {
-        const Vec3i d = plan.edge[w];
+      corr_bits.resize(kids.size());
+      for (size_t i = 0; i < kids.size(); ++i) {
+        const uint32_t w = kids[i];
         Predictor best = kForward;
         float best_bits = INFINITY;
         for (Predictor p : {kForward, kLeft, kRight, kBase}) {
-          const Vec3i c = d - pr.p[p];
           const CorrectionContext ctx{p, plan.normal[v], plan.edge[v], cls[v]};
-          const float b = (radial ? m.radial.cost(ctx, c) : m.axial.cost(ctx, c)) +
-                          m.symbols.cost(own, kListStart, p) + m.symbols.cost(own, p, kTerminator);
+          const Vec3i c = plan.edge[w] - pr.p[p];
+          corr_bits[i][p] = radial ? m.radial.cost(ctx, c) : m.axial.cost(ctx, c);
+          const float b = corr_bits[i][p] + m.symbols.cost(own, kListStart, p) + m.symbols.cost(own, p, kTerminator);
           if (b < best_bits) { best_bits = b; best = p; }
         }
         predictor[w] = best;
-        correction[w] = d - pr.p[best];
-        ++cand.predictors[best];
+      }
+      if (kids.size() > 1) {
+        auto list_bits = [&] {
+          uint8_t sorted[kMaxListPriced];
+          const size_t k = std::min(kids.size(), kMaxListPriced);
+          for (size_t i = 0; i < k; ++i) sorted[i] = predictor[kids[i]];
+          std::sort(sorted, sorted + k);
+          float bits = 0;
+          uint8_t prev = kListStart;
+          for (size_t i = 0; i < k; ++i) { bits += m.symbols.cost(own, prev, sorted[i]); prev = sorted[i]; }
+          return bits + m.symbols.cost(own, prev, kTerminator);
+        };
+        for (size_t i = 0; i < kids.size() && i < kMaxListPriced; ++i) {
+          const uint32_t w = kids[i];
+          Predictor best = Predictor(predictor[w]);
+          float best_bits = corr_bits[i][best] + list_bits();
+          for (Predictor p : {kForward, kLeft, kRight, kBase}) {
+            if (p == best) continue;
+            const uint8_t keep = predictor[w];
+            predictor[w] = p;
+            const float b = corr_bits[i][p] + list_bits();
+            predictor[w] = keep;
+            if (b < best_bits) { best_bits = b; best = p; }
+          }
+          predictor[w] = best;
+        }
+      }
+      for (uint32_t w : kids) {
+        correction[w] = plan.edge[w] - pr.p[predictor[w]];
+        ++cand.predictors[predictor[w]];
         cand.length_sum += std::sqrt(double(norm2(correction[w])));
       }
       std::stable_sort(kids.begin(), kids.end(), [&](uint32_t a, uint32_t b) { return predictor[a] < predictor[b]; });
