@@ -113,113 +113,152 @@ struct Candidate {
 // reads whatever was chosen.
 constexpr size_t kMaxListPriced = 16;  // longer lists (rare) keep their per-child choice beyond this
 
-void write_streams(const UniquePoints& u, const Plan& plan, int bits, Candidate& cand) {
-  const size_t n = u.points.size();
-  cand.streams.assign(3, {});
-  // Room for the streams up front (address space only; pages are touched as the
-  // bytes come), so that they are never copied while they grow.
-  cand.streams[0].reserve(n / 2 + 64);
-  cand.streams[1].reserve(4 * n + 64);
-  RangeEncoder tree(cand.streams[0]), geom(cand.streams[1]), dup(cand.streams[2]);
-  auto models = std::make_unique<ChunkModels>(cand.contexts);
-  ChunkModels& m = *models;
-  const bool radial = cand.coder == Coder::radial;
-  const bool has_dups = std::any_of(u.extra.begin(), u.extra.end(), [](uint32_t e) { return e != 0; });
-  std::vector<uint8_t> predictor(n, kBase), cls(n, 0);
-  std::vector<Vec3i> correction(n);
-  std::vector<uint32_t> stack, kids;
-  std::vector<std::array<float, kPredictors>> corr_bits;  // per child and predictor
-  uint32_t prev_extra = 0;
-  Vec3i prev_root{};
-  bool first_root = true;
-  for (uint32_t r : plan.roots) {
-    stack.push_back(r);
-    while (!stack.empty()) {
-      const uint32_t v = stack.back();
-      stack.pop_back();
-      uint8_t own = kRootContext;
-      if (plan.is_root[v]) {
-        const Vec3i p = u.points[v];
-        if (first_root) encode_root(geom, p, bits);
-        else for (int a = 0; a < 3; ++a) m.root_delta[a].encode(geom, (&p.x)[a] - (&prev_root.x)[a]);
-        first_root = false;
-        prev_root = p;
-      } else {
-        own = predictor[v];
-        const uint32_t up = plan.parent[v];
-        const CorrectionContext ctx{Predictor(own), plan.normal[up], plan.edge[up], cls[up]};
-        if (radial) m.radial.encode(geom, ctx, correction[v]);
-        else m.axial.encode(geom, ctx, correction[v]);
-        cls[v] = magnitude_class(correction[v]);
+// One candidate's three streams, written in a single depth-first walk.
+class StreamWriter {
+ public:
+  StreamWriter(const UniquePoints& u, const Plan& plan, int bits, Candidate& cand)
+      : u_(u), plan_(plan), bits_(bits), cand_(cand), m_(std::make_unique<ChunkModels>(cand.contexts)),
+        radial_(cand.coder == Coder::radial),
+        has_dups_(std::any_of(u.extra.begin(), u.extra.end(), [](uint32_t e) { return e != 0; })),
+        predictor_(u.points.size(), kBase), cls_(u.points.size(), 0), correction_(u.points.size()) {
+    const size_t n = u.points.size();
+    cand.streams.assign(3, {});
+    // Room for the streams up front (address space only; pages are touched as the
+    // bytes come), so that they are never copied while they grow.
+    cand.streams[0].reserve(n / 2 + 64);
+    cand.streams[1].reserve(4 * n + 64);
+  }
+
+  void run() {
+    RangeEncoder tree(cand_.streams[0]), geom(cand_.streams[1]), dup(cand_.streams[2]);
+    std::vector<uint32_t> stack;
+    for (uint32_t r : plan_.roots) {
+      stack.push_back(r);
+      while (!stack.empty()) {
+        const uint32_t v = stack.back();
+        stack.pop_back();
+        const uint8_t own = plan_.is_root[v] ? kRootContext : predictor_[v];
+        write_position(geom, v);
+        if (has_dups_) write_duplicates(dup, v);
+        choose_predictors(v, own);
+        write_list(tree, own);
+        for (size_t i = kids_.size(); i-- > 0;) stack.push_back(kids_[i]);
       }
-      if (has_dups) {
-        m.duplicates[ChunkModels::duplicate_context(prev_extra)].encode(dup, u.extra[v]);
-        prev_extra = u.extra[v];
+    }
+    tree.finish();
+    geom.finish();
+    if (has_dups_) dup.finish();
+  }
+
+ private:
+  // A root's position (the first directly, the others from the previous root), or
+  // the vertex's correction in its parent's context.
+  void write_position(RangeEncoder& geom, uint32_t v) {
+    if (plan_.is_root[v]) {
+      const Vec3i p = u_.points[v];
+      if (first_root_) encode_root(geom, p, bits_);
+      else for (int a = 0; a < 3; ++a) m_->root_delta[a].encode(geom, (&p.x)[a] - (&prev_root_.x)[a]);
+      first_root_ = false;
+      prev_root_ = p;
+      return;
+    }
+    const uint32_t up = plan_.parent[v];
+    const CorrectionContext ctx{Predictor(predictor_[v]), plan_.normal[up], plan_.edge[up], cls_[up]};
+    if (radial_) m_->radial.encode(geom, ctx, correction_[v]);
+    else m_->axial.encode(geom, ctx, correction_[v]);
+    cls_[v] = magnitude_class(correction_[v]);
+  }
+
+  void write_duplicates(RangeEncoder& dup, uint32_t v) {
+    m_->duplicates[ChunkModels::duplicate_context(prev_extra_)].encode(dup, u_.extra[v]);
+    prev_extra_ = u_.extra[v];
+  }
+
+  // The children's predictors, priced with the models as they are now: first each
+  // child alone (its correction, its symbol and a T after it), then, for a list of
+  // several, one pass that re-prices each child with the whole list's symbols as
+  // they will be coded.
+  void choose_predictors(uint32_t v, uint8_t own) {
+    kids_.assign(plan_.children.begin() + plan_.child_offsets[v], plan_.children.begin() + plan_.child_offsets[v + 1]);
+    const Predictions pr = predict(plan_.edge[v], plan_.normal[v]);
+    corr_bits_.resize(kids_.size());
+    for (size_t i = 0; i < kids_.size(); ++i) {
+      Predictor best = kForward;
+      float best_bits = INFINITY;
+      for (Predictor p : {kForward, kLeft, kRight, kBase}) {
+        const CorrectionContext ctx{p, plan_.normal[v], plan_.edge[v], cls_[v]};
+        const Vec3i c = plan_.edge[kids_[i]] - pr.p[p];
+        corr_bits_[i][p] = radial_ ? m_->radial.cost(ctx, c) : m_->axial.cost(ctx, c);
+        const float b = corr_bits_[i][p] + m_->symbols.cost(own, kListStart, p) + m_->symbols.cost(own, p, kTerminator);
+        if (b < best_bits) { best_bits = b; best = p; }
       }
-      // The children's predictors, priced with the models as they are now: first
-      // each child alone (its correction, its symbol and a T after it), then, for a
-      // list of several, one pass that re-prices each child with the whole list's
-      // symbols as they will be coded.
-      kids.assign(plan.children.begin() + plan.child_offsets[v], plan.children.begin() + plan.child_offsets[v + 1]);
-      const Predictions pr = predict(plan.edge[v], plan.normal[v]);
-      corr_bits.resize(kids.size());
-      for (size_t i = 0; i < kids.size(); ++i) {
-        const uint32_t w = kids[i];
-        Predictor best = kForward;
-        float best_bits = INFINITY;
-        for (Predictor p : {kForward, kLeft, kRight, kBase}) {
-          const CorrectionContext ctx{p, plan.normal[v], plan.edge[v], cls[v]};
-          const Vec3i c = plan.edge[w] - pr.p[p];
-          corr_bits[i][p] = radial ? m.radial.cost(ctx, c) : m.axial.cost(ctx, c);
-          const float b = corr_bits[i][p] + m.symbols.cost(own, kListStart, p) + m.symbols.cost(own, p, kTerminator);
-          if (b < best_bits) { best_bits = b; best = p; }
-        }
-        predictor[w] = best;
-      }
-      if (kids.size() > 1) {
-        auto list_bits = [&] {
-          uint8_t sorted[kMaxListPriced];
-          const size_t k = std::min(kids.size(), kMaxListPriced);
-          for (size_t i = 0; i < k; ++i) sorted[i] = predictor[kids[i]];
-          std::sort(sorted, sorted + k);
-          float bits = 0;
-          uint8_t prev = kListStart;
-          for (size_t i = 0; i < k; ++i) { bits += m.symbols.cost(own, prev, sorted[i]); prev = sorted[i]; }
-          return bits + m.symbols.cost(own, prev, kTerminator);
-        };
-        for (size_t i = 0; i < kids.size() && i < kMaxListPriced; ++i) {
-          const uint32_t w = kids[i];
-          Predictor best = Predictor(predictor[w]);
-          float best_bits = corr_bits[i][best] + list_bits();
-          for (Predictor p : {kForward, kLeft, kRight, kBase}) {
-            if (p == best) continue;
-            const uint8_t keep = predictor[w];
-            predictor[w] = p;
-            const float b = corr_bits[i][p] + list_bits();
-            predictor[w] = keep;
-            if (b < best_bits) { best_bits = b; best = p; }
-          }
-          predictor[w] = best;
-        }
-      }
-      for (uint32_t w : kids) {
-        correction[w] = plan.edge[w] - pr.p[predictor[w]];
-        ++cand.predictors[predictor[w]];
-        cand.length_sum += std::sqrt(double(norm2(correction[w])));
-      }
-      std::stable_sort(kids.begin(), kids.end(), [&](uint32_t a, uint32_t b) { return predictor[a] < predictor[b]; });
-      uint8_t prev = kListStart;
-      for (uint32_t w : kids) {
-        m.symbols.encode(tree, own, prev, predictor[w]);
-        prev = predictor[w];
-      }
-      m.symbols.encode(tree, own, prev, kTerminator);
-      for (size_t i = kids.size(); i-- > 0;) stack.push_back(kids[i]);
+      predictor_[kids_[i]] = best;
+    }
+    if (kids_.size() > 1) reprice_list(own);
+    for (uint32_t w : kids_) {
+      correction_[w] = plan_.edge[w] - pr.p[predictor_[w]];
+      ++cand_.predictors[predictor_[w]];
+      cand_.length_sum += std::sqrt(double(norm2(correction_[w])));
     }
   }
-  tree.finish();
-  geom.finish();
-  if (has_dups) dup.finish();
+
+  void reprice_list(uint8_t own) {
+    for (size_t i = 0; i < kids_.size() && i < kMaxListPriced; ++i) {
+      const uint32_t w = kids_[i];
+      Predictor best = Predictor(predictor_[w]);
+      float best_bits = corr_bits_[i][best] + list_bits(own);
+      for (Predictor p : {kForward, kLeft, kRight, kBase}) {
+        if (p == best) continue;
+        const uint8_t keep = predictor_[w];
+        predictor_[w] = p;
+        const float b = corr_bits_[i][p] + list_bits(own);
+        predictor_[w] = keep;
+        if (b < best_bits) { best_bits = b; best = p; }
+      }
+      predictor_[w] = best;
+    }
+  }
+
+  // The tree-stream bits of the current list (its first kMaxListPriced children).
+  float list_bits(uint8_t own) const {
+    uint8_t sorted[kMaxListPriced];
+    const size_t k = std::min(kids_.size(), kMaxListPriced);
+    for (size_t i = 0; i < k; ++i) sorted[i] = predictor_[kids_[i]];
+    std::sort(sorted, sorted + k);
+    float bits = 0;
+    uint8_t prev = kListStart;
+    for (size_t i = 0; i < k; ++i) { bits += m_->symbols.cost(own, prev, sorted[i]); prev = sorted[i]; }
+    return bits + m_->symbols.cost(own, prev, kTerminator);
+  }
+
+  // The list in canonical order B, L, R, F (stable), then T.
+  void write_list(RangeEncoder& tree, uint8_t own) {
+    std::stable_sort(kids_.begin(), kids_.end(), [&](uint32_t a, uint32_t b) { return predictor_[a] < predictor_[b]; });
+    uint8_t prev = kListStart;
+    for (uint32_t w : kids_) {
+      m_->symbols.encode(tree, own, prev, predictor_[w]);
+      prev = predictor_[w];
+    }
+    m_->symbols.encode(tree, own, prev, kTerminator);
+  }
+
+  const UniquePoints& u_;
+  const Plan& plan_;
+  const int bits_;
+  Candidate& cand_;
+  std::unique_ptr<ChunkModels> m_;  // large: not on the stack
+  const bool radial_, has_dups_;
+  std::vector<uint8_t> predictor_, cls_;
+  std::vector<Vec3i> correction_;
+  std::vector<uint32_t> kids_;                           // the current vertex's children
+  std::vector<std::array<float, kPredictors>> corr_bits_;  // per child and predictor
+  uint32_t prev_extra_ = 0;
+  Vec3i prev_root_{};
+  bool first_root_ = true;
+};
+
+void write_streams(const UniquePoints& u, const Plan& plan, int bits, Candidate& cand) {
+  StreamWriter(u, plan, bits, cand).run();
 }
 
 // Every candidate the options allow, written on up to `threads` threads (they
