@@ -31,7 +31,7 @@ int main(int argc, char** argv) {
   e->add_option("-b,--bits", enc.bits, "Bits per coordinate")->check(CLI::Range(ptz::kMinBits, ptz::kMaxBits));
   e->add_option("--coder", enc.coder, "Correction coder: auto keeps the smaller of axial and radial")
       ->transform(CLI::CheckedTransformer(coders, CLI::ignore_case));
-  e->add_option("--effort", enc.effort, "1: one spanning tree (default); 2: four tree costs, smallest kept (~3x slower)")
+  e->add_option("--effort", enc.effort, "1: one spanning tree (default); 2: four tree costs, smallest kept (about 2x slower)")
       ->check(CLI::Range(1, 2));
   e->add_option("-j,--threads", enc.threads, "Files encoded in parallel (default: one per core)")
       ->check(CLI::Range(0, 256));
