@@ -78,7 +78,6 @@ uint32_t index_of(Vec3i c, uint32_t r) {
 }
 }  // namespace shells
 
-
 void AxialCoder::encode(RangeEncoder& rc, const CorrectionContext& ctx, Vec3i c) {
   const frame::AxisFrame f = rich_ ? frame::axis_frame(ctx) : frame::kGridAxes;
   uint8_t cls = rich_ ? ctx.parent_class : 0;

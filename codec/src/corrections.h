@@ -56,12 +56,6 @@ inline uint8_t magnitude_class(Vec3i c) {
                          uint64_t(c.z < 0 ? -int64_t(c.z) : c.z));
 }
 
-// The axial coder works in a signed permutation of the grid axes fixed by the
-// context: first the axis closest to the estimated normal, signed along the normal
-// (a curved surface bends the forward prediction to one side of it), then the other
-// two, signed along the parent edge.  A permutation keeps corrections integer.  Each
-// component's model is chosen by predictor, position and the size of what came
-// before it (the parent's correction, then this correction's earlier components).
 // The context frame of the axial coder, shared by its coding and its cost.
 namespace frame {
 struct AxisFrame { int axis[3]; int32_t sign[3]; };
@@ -86,6 +80,12 @@ inline int32_t& component(Vec3i& v, int i) { return i == 0 ? v.x : i == 1 ? v.y 
 inline uint64_t magnitude(int32_t v) { return v < 0 ? uint64_t(-int64_t(v)) : uint64_t(v); }
 }  // namespace frame
 
+// The axial coder works in a signed permutation of the grid axes fixed by the
+// context: first the axis closest to the estimated normal, signed along the normal
+// (a curved surface bends the forward prediction to one side of it), then the other
+// two, signed along the parent edge.  A permutation keeps corrections integer.  Each
+// component's model is chosen by predictor, position and the size of what came
+// before it (the parent's correction, then this correction's earlier components).
 class AxialCoder {
  public:
   explicit AxialCoder(ContextSet c) : rich_(c == ContextSet::rich) {}

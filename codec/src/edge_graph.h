@@ -3,9 +3,10 @@
 //
 // Each point keeps at most kNeighbours nearest others, as a k-d tree (nanoflann)
 // finds them; a grid of cells finds the same sets faster and asks the tree only
-// where its tie order or float rounding decides (see edge_graph.cpp).  This bounds the graph at kNeighbours * N edges, so
-// dense patches of a sparse scan cannot blow it up, and it defines the parts of the
-// spanning forest: the connected components of this k-nearest-neighbour graph.
+// where its tie order or float rounding decides (see edge_graph.cpp).  This bounds
+// the graph at kNeighbours * N edges, so dense patches of a sparse scan cannot blow
+// it up, and it defines the parts of the spanning forest: the connected components
+// of this k-nearest-neighbour graph.
 // Points whose nearest kNeighbours all lie in their own cluster are a part far from
 // the rest and get a tree of their own instead of one long edge.  Within a part, L
 // is the longest edge of the part's minimum spanning tree (Boruvka over the kNN

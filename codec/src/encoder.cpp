@@ -25,6 +25,7 @@ namespace {
 struct UniquePoints {
   std::vector<Vec3i> points;   // sorted by (x, y, z)
   std::vector<uint32_t> extra;
+  bool has_duplicates = false;  // some extra is non-zero
 };
 
 UniquePoints merge_duplicates(const std::vector<uint32_t>& q) {
@@ -40,6 +41,7 @@ UniquePoints merge_duplicates(const std::vector<uint32_t>& q) {
     u.points.push_back({int32_t(keys[i] >> 42), int32_t((keys[i] >> 21) & mask), int32_t(keys[i] & mask)});
     u.extra.push_back(0);
   }
+  u.has_duplicates = u.points.size() < n;
   return u;
 }
 
@@ -100,6 +102,7 @@ struct Candidate {
   std::vector<std::vector<uint8_t>> streams;
   std::array<uint64_t, 4> predictors{};
   double length_sum = 0;
+  size_t bytes() const { return streams[0].size() + streams[1].size() + streams[2].size(); }
 };
 
 // Steps 5 and 6, with a rate-based choice of predictors: the three streams in
@@ -119,7 +122,7 @@ class StreamWriter {
   StreamWriter(const UniquePoints& u, const Plan& plan, int bits, Candidate& cand)
       : u_(u), plan_(plan), bits_(bits), cand_(cand), m_(std::make_unique<ChunkModels>(cand.contexts)),
         radial_(cand.coder == Coder::radial),
-        has_dups_(std::any_of(u.extra.begin(), u.extra.end(), [](uint32_t e) { return e != 0; })),
+        has_dups_(u.has_duplicates),
         predictor_(u.points.size(), kBase), cls_(u.points.size(), 0), correction_(u.points.size()) {
     const size_t n = u.points.size();
     cand.streams.assign(3, {});
@@ -333,7 +336,6 @@ Status encode_cloud(const double* xyz, size_t count, const EncodeOptions& opt, s
   // The smallest candidate so far, and the best size per coder with its tree.
   Candidate kept;
   size_t kept_axial = 0, kept_radial = 0;
-  auto bytes = [](const Candidate& c) { return c.streams[0].size() + c.streams[1].size() + c.streams[2].size(); };
   const std::vector<TreeCost> costs = tree_costs(opt.effort, grid.bits);
   for (size_t t = 0; t < costs.size(); ++t) {
     Plan plan;
@@ -348,11 +350,12 @@ Status encode_cloud(const double* xyz, size_t count, const EncodeOptions& opt, s
     std::vector<Candidate> candidates = write_candidates(u, plan, opt, grid.bits);
     size_t b = 0, axial = 0, radial = 0;
     for (size_t i = 0; i < candidates.size(); ++i) {
-      if (bytes(candidates[i]) < bytes(candidates[b])) b = i;
+      const size_t size = candidates[i].bytes();
+      if (size < candidates[b].bytes()) b = i;
       size_t& per_coder = candidates[i].coder == Coder::axial ? axial : radial;
-      if (!per_coder || bytes(candidates[i]) < per_coder) per_coder = bytes(candidates[i]);
+      if (!per_coder || size < per_coder) per_coder = size;
     }
-    if (kept.streams.empty() || bytes(candidates[b]) < bytes(kept)) {
+    if (kept.streams.empty() || candidates[b].bytes() < kept.bytes()) {
       kept = std::move(candidates[b]);
       kept_axial = axial;
       kept_radial = radial;
@@ -364,37 +367,31 @@ Status encode_cloud(const double* xyz, size_t count, const EncodeOptions& opt, s
   h.bits = grid.bits;
   for (int a = 0; a < 3; ++a) h.origin[a] = grid.origin[a];
   h.step = grid.step;
+  h.coder = kept.coder;
+  h.contexts = kept.contexts;
   ChunkEntry chunk;
   chunk.points = count;
   chunk.unique_points = u.points.size();
   chunk.parts = uint32_t(st.parts);
   chunk.max_L = float(st.max_L);
-  const uint16_t flags = chunk.points != chunk.unique_points ? kFlagDuplicates : 0;
-
-  // Sizes per coder are those of the kept tree's candidates.
-  Candidate* best = &kept;
-  st.axial_bytes = kept_axial;
-  st.radial_bytes = kept_radial;
-  ChunkEntry e = chunk;
-  e.tree_bytes = uint32_t(best->streams[0].size());
-  e.geometry_bytes = uint32_t(best->streams[1].size());
-  e.duplicate_bytes = uint32_t(best->streams[2].size());
-  h.coder = best->coder;
-  h.contexts = best->contexts;
-  write_container(h, flags, {e}, best->streams, out);
-  // Per-coder sizes are whole files: the container around the streams is the same
-  // for every candidate.
-  const size_t frame = out.size() - bytes(*best);
-  if (st.axial_bytes) st.axial_bytes += frame;
-  if (st.radial_bytes) st.radial_bytes += frame;
+  chunk.tree_bytes = uint32_t(kept.streams[0].size());
+  chunk.geometry_bytes = uint32_t(kept.streams[1].size());
+  chunk.duplicate_bytes = uint32_t(kept.streams[2].size());
+  const uint16_t flags = u.has_duplicates ? kFlagDuplicates : 0;
+  write_container(h, flags, {chunk}, kept.streams, out);
+  // Sizes per coder are whole files of the kept tree: the container around the
+  // streams is the same for every candidate.
+  const size_t frame = out.size() - kept.bytes();
+  st.axial_bytes = kept_axial ? kept_axial + frame : 0;
+  st.radial_bytes = kept_radial ? kept_radial + frame : 0;
   st.coder = h.coder;
   st.contexts = h.contexts;
-  st.tree_bytes = e.tree_bytes;
-  st.geometry_bytes = e.geometry_bytes;
-  st.duplicate_bytes = e.duplicate_bytes;
-  st.predictors = best->predictors;
+  st.tree_bytes = chunk.tree_bytes;
+  st.geometry_bytes = chunk.geometry_bytes;
+  st.duplicate_bytes = chunk.duplicate_bytes;
+  st.predictors = kept.predictors;
   const uint64_t non_roots = st.unique_points - st.parts;
-  st.mean_correction = non_roots ? best->length_sum / double(non_roots) : 0;
+  st.mean_correction = non_roots ? kept.length_sum / double(non_roots) : 0;
   st.total_bytes = out.size();
   if (stats_out) *stats_out = st;
   return Status::success();

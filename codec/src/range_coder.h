@@ -37,7 +37,7 @@ struct BitModel {
 
 // Bits an adaptive decision would cost now, -log2 P(bit), for the encoder's
 // rate-based choices (not part of the format): P quantised to 1/4096.
-const float* bit_cost_table();  // 4096 entries, range_coder.cpp
+const float* bit_cost_table();  // 4096 entries, rate.cpp (encoder library)
 inline float bit_cost(const BitModel& m, int bit) {
   static const float* const table = bit_cost_table();
   const uint32_t p0 = m.p0();

@@ -29,11 +29,11 @@ struct SpanningForest {
 //  base_factor:     0, or also credit the base predictor, whose miss is the edge
 //                   itself, at base_factor * |d_v| (a walk along a depth image often
 //                   steps back to its parent's neighbourhood).
+constexpr double kLateralPenalty12 = 5.0;
 struct TreeCost {
-  double lateral_penalty = 5.0;
+  double lateral_penalty = kLateralPenalty12;
   double base_factor = 0.0;
 };
-constexpr double kLateralPenalty12 = 5.0;
 SpanningForest build_spanning_forest(const std::vector<Vec3i>& points, const EdgeGraph& graph, const TreeCost& cost);
 
 }  // namespace ptz
