@@ -1,5 +1,6 @@
 // ptz: encode point clouds to .ptz, decode them to PLY, inspect and benchmark them.
 #include <CLI/CLI.hpp>
+#include <cctype>
 #include <cstdio>
 #include <map>
 
@@ -29,8 +30,15 @@ int main(int argc, char** argv) {
   auto* out_opt = e->add_option("-o,--output", enc.output, "Output file (one input only; '-' for standard output)");
   e->add_option("-d,--directory", enc.directory, "Output folder (one NAME.ptz per input)")->excludes(out_opt);
   e->add_option("-b,--bits", enc.bits, "Bits per coordinate")->check(CLI::Range(ptz::kMinBits, ptz::kMaxBits));
-  e->add_option("--coder", enc.coder, "Correction coder: auto keeps the smaller of axial and radial")
-      ->transform(CLI::CheckedTransformer(coders, CLI::ignore_case));
+  // Parsed as a name and mapped here: a CheckedTransformer straight onto the enum
+  // prints its uint8_t values as characters in --help.
+  e->add_option("--coder", "Correction coder: auto keeps the smaller of axial and radial")
+      ->type_name("NAME")
+      ->check(CLI::IsMember({"auto", "axial", "radial"}, CLI::ignore_case))
+      ->each([&enc, coders](std::string name) {
+        for (char& ch : name) ch = char(std::tolower(static_cast<unsigned char>(ch)));
+        enc.coder = coders.at(name);
+      });
   e->add_option("--effort", enc.effort, "1: one spanning tree (default); 2: four tree costs, smallest kept (about 2x slower)")
       ->check(CLI::Range(1, 2));
   e->add_option("-j,--threads", enc.threads, "Files encoded in parallel (default: one per core)")

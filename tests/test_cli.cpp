@@ -7,6 +7,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <fstream>
 #include <string>
@@ -26,6 +27,17 @@ Run ptz(const std::string& args) {
   while (p && fgets(buf, sizeof buf, p)) out += buf;
   int status = p ? pclose(p) : -1;
   return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+}
+
+// Its standard output (standard error discarded).
+std::string ptz_stdout(const std::string& args) {
+  std::string cmd = quote(PTZ_CLI) + " " + args + " 2>/dev/null";
+  FILE* p = popen(cmd.c_str(), "r");
+  std::string out;
+  char buf[512];
+  while (p && fgets(buf, sizeof buf, p)) out += buf;
+  if (p) pclose(p);
+  return out;
 }
 
 struct TempDir {
@@ -181,6 +193,19 @@ TEST_CASE("cli: a cloud too big for the memory limit fails up front with one lin
   CHECK(lines(r.err) == 1);
   CHECK(r.err.find("memory limit") != std::string::npos);
   CHECK_FALSE(exists(t.at("big.ptz")));
+}
+
+TEST_CASE("cli: --coder takes its name in any case, and the help spells the names", "[cli]") {
+  TempDir t;
+  std::string in = t.file("g.xyz", grid_xyz(12));
+  REQUIRE(ptz("encode " + quote(in) + " --coder RADIAL -o " + quote(t.at("r.ptz"))).exit == 0);
+  CHECK(ptz_stdout("info " + quote(t.at("r.ptz"))).find("radial coder") != std::string::npos);
+  REQUIRE(ptz("encode " + quote(in) + " --coder Axial -o " + quote(t.at("a.ptz"))).exit == 0);
+  CHECK(ptz_stdout("info " + quote(t.at("a.ptz"))).find("axial coder") != std::string::npos);
+  const std::string help = ptz_stdout("encode --help");
+  CHECK(help.find("{auto,axial,radial}") != std::string::npos);
+  // It once printed the enum's uint8_t values as raw bytes.
+  CHECK(std::all_of(help.begin(), help.end(), [](char c) { return c == '\n' || (c >= ' ' && c <= '~'); }));
 }
 
 TEST_CASE("cli: usage errors exit 1", "[cli]") {
