@@ -47,9 +47,8 @@ struct CorrectionContext {
 constexpr int kMagnitudeClasses = 6;
 // 0, 1, 2-3, 4-7, 8-15, 16+: the bit length of the L1 size, capped.
 inline uint8_t magnitude_class(uint64_t l1) {
-  uint8_t k = 0;
-  while (l1 && k < kMagnitudeClasses - 1) { l1 >>= 1; ++k; }
-  return k;
+  const int k = l1 ? 64 - __builtin_clzll(l1) : 0;  // bit length
+  return uint8_t(k < kMagnitudeClasses - 1 ? k : kMagnitudeClasses - 1);
 }
 inline uint8_t magnitude_class(Vec3i c) {
   return magnitude_class(uint64_t(c.x < 0 ? -int64_t(c.x) : c.x) + uint64_t(c.y < 0 ? -int64_t(c.y) : c.y) +
@@ -91,7 +90,13 @@ class AxialCoder {
   explicit AxialCoder(ContextSet c) : rich_(c == ContextSet::rich) {}
   void encode(RangeEncoder& rc, const CorrectionContext& ctx, Vec3i c);
   Vec3i decode(RangeDecoder& rc, const CorrectionContext& ctx);
-  float cost(const CorrectionContext& ctx, Vec3i c) const;  // bits encode would take now
+  float cost(const CorrectionContext& ctx, Vec3i c) const { return cost(frame_of(ctx), ctx, c); }  // bits encode would take now
+  // The frame this coder uses in `ctx`: the same for every predictor and child of
+  // one parent, so the encoder's pricing computes it once per parent.
+  frame::AxisFrame frame_of(const CorrectionContext& ctx) const {
+    return rich_ ? frame::axis_frame(ctx) : frame::kGridAxes;
+  }
+  float cost(const frame::AxisFrame& f, const CorrectionContext& ctx, Vec3i c) const;
 
  private:
   bool rich_;
@@ -104,6 +109,9 @@ class RadialCoder {
   void encode(RangeEncoder& rc, const CorrectionContext& ctx, Vec3i c);
   Vec3i decode(RangeDecoder& rc, const CorrectionContext& ctx);
   float cost(const CorrectionContext& ctx, Vec3i c) const;
+  // The same, with the escape's axial frame given (AxialCoder::frame_of).
+  float cost(const frame::AxisFrame& f, const CorrectionContext& ctx, Vec3i c) const;
+  const AxialCoder& escape() const { return escape_; }
 
  private:
   bool rich_;

@@ -2,13 +2,17 @@
 
 #include <algorithm>
 #include <cmath>
+#include <future>
 #include <memory>
+#include <mutex>
 #include <numeric>
 
 #include <nanoflann.hpp>
 
 namespace ptz {
 namespace {
+
+struct CellSearchLimit { static constexpr size_t kMaxWant = 64; };  // k + 1 the cell search handles
 
 struct PointAdaptor {
   const std::vector<Vec3i>& pts;
@@ -54,27 +58,40 @@ struct NearestNeighbours {
 // exact while below 2^24 and its ties are broken by the order it visits the tree,
 // which only the tree itself knows; the cell search below defers to it for a
 // point whose neighbour set depends on either.
+// Queries may come from several threads: the tree is built once, by the first, and
+// nanoflann's searches only read it.
 class KdSearch {
  public:
   KdSearch(const std::vector<Vec3i>& pts, int k)
-      : adaptor_{pts}, want_(std::min<size_t>(size_t(k) + 1, pts.size())), idx_(want_), dist_(want_) {}
+      : adaptor_{pts}, want_(std::min<size_t>(size_t(k) + 1, pts.size())) {}
   // The k nearest others of point i, in nanoflann's order; returns their count.
   uint8_t query(uint32_t i, int k, uint32_t* out) {
-    if (!tree_) tree_ = std::make_unique<KdTree>(3, adaptor_, nanoflann::KDTreeSingleIndexAdaptorParams(16));
+    std::call_once(built_, [this] {
+      tree_ = std::make_unique<KdTree>(3, adaptor_, nanoflann::KDTreeSingleIndexAdaptorParams(16));
+    });
     const Vec3i& p = adaptor_.pts[i];
     float q[3] = {float(p.x), float(p.y), float(p.z)};
-    size_t got = tree_->knnSearch(q, want_, idx_.data(), dist_.data());
+    uint32_t idx[CellSearchLimit::kMaxWant];
+    float dist[CellSearchLimit::kMaxWant];
+    std::vector<uint32_t> idx_big;  // only for a k beyond the cell search's
+    std::vector<float> dist_big;
+    uint32_t* ip = idx;
+    float* dp = dist;
+    if (want_ > CellSearchLimit::kMaxWant) {
+      idx_big.resize(want_); dist_big.resize(want_);
+      ip = idx_big.data(); dp = dist_big.data();
+    }
+    size_t got = tree_->knnSearch(q, want_, ip, dp);
     uint8_t c = 0;
     for (size_t j = 0; j < got && c < k; ++j)
-      if (idx_[j] != i) out[c++] = idx_[j];
+      if (ip[j] != i) out[c++] = ip[j];
     return c;
   }
 
  private:
   PointAdaptor adaptor_;
   size_t want_;
-  std::vector<uint32_t> idx_;
-  std::vector<float> dist_;
+  std::once_flag built_;
   std::unique_ptr<KdTree> tree_;  // built on the first query
 };
 
@@ -175,36 +192,62 @@ class CellSearch {
     bucket_points(pts, k, g_);
   }
 
-  void run() {
-    for (size_t& c : cursor_) c = 0;
-    for (size_t c = 0; c < g_.cell_key.size(); ++c) {
-      gather_block(c);
-      for (uint32_t s = g_.cell_start[c]; s < g_.cell_start[c + 1]; ++s) search_point(s);
-    }
+  // Every point, on up to `threads` threads.  Each takes a contiguous run of cells
+  // and writes only its own points' rows, so the result does not depend on the
+  // split.
+  void run(int threads) {
+    const size_t cells = g_.cell_key.size();
+    const size_t workers = std::max<size_t>(1, std::min<size_t>(size_t(threads), cells / 4096 + 1));
+    std::vector<std::future<void>> helpers;
+    for (size_t t = 1; t < workers; ++t)
+      helpers.push_back(std::async(std::launch::async, [this, t, workers, cells] {
+        Worker(*this).run(cells * t / workers, cells * (t + 1) / workers);
+      }));
+    Worker(*this).run(0, cells / workers);
+    for (auto& h : helpers) h.get();  // rethrows a helper's bad_alloc
   }
 
-
-  static constexpr size_t kMaxWant = 64;
+  static constexpr size_t kMaxWant = CellSearchLimit::kMaxWant;
 
  private:
   struct Range { uint32_t begin, end; };
   static constexpr size_t kWant = kNeighbours + 1;
 
-  // The block's points as 9 contiguous runs of `sorted`: for each (dx, dy) the
-  // cells z - 1 .. z + 1.  Cells are visited in key order, so every run's start
-  // only moves forward.
-  void gather_block(size_t c) {
-    const uint64_t key = g_.cell_key[c];
-    for (int dx = 0; dx < 3; ++dx)
-      for (int dy = 0; dy < 3; ++dy) {
-        const uint64_t first = key + dx * g_.step_x() + dy * g_.step_y() - g_.step_x() - g_.step_y() - 1;
-        size_t& at = cursor_[3 * dx + dy];
-        while (at < g_.cell_key.size() && g_.cell_key[at] < first) ++at;
-        size_t end = at;
-        while (end < g_.cell_key.size() && g_.cell_key[end] <= first + 2) ++end;
-        runs_[3 * dx + dy] = {g_.cell_start[at], g_.cell_start[end]};
+  // One thread's walk over its cells: the block cursors and runs are its own.
+  class Worker {
+   public:
+    explicit Worker(CellSearch& s) : s_(s) {}
+    void run(size_t first, size_t last) {
+      const CellGrid& g = s_.g_;
+      for (size_t& c : cursor_) c = 0;
+      for (size_t c = first; c < last; ++c) {
+        gather_block(c);
+        for (uint32_t p = g.cell_start[c]; p < g.cell_start[c + 1]; ++p) s_.search_point(p, runs_, wide_);
       }
-  }
+    }
+
+   private:
+    // The block's points as 9 contiguous runs of `sorted`: for each (dx, dy) the
+    // cells z - 1 .. z + 1.  Cells are visited in key order, so every run's start
+    // only moves forward (from the first cell, found by binary search).
+    void gather_block(size_t c) {
+      const CellGrid& g = s_.g_;
+      const uint64_t key = g.cell_key[c];
+      for (int dx = 0; dx < 3; ++dx)
+        for (int dy = 0; dy < 3; ++dy) {
+          const uint64_t first = key + dx * g.step_x() + dy * g.step_y() - g.step_x() - g.step_y() - 1;
+          size_t& at = cursor_[3 * dx + dy];
+          if (at == 0) at = size_t(std::lower_bound(g.cell_key.begin(), g.cell_key.end(), first) - g.cell_key.begin());
+          while (at < g.cell_key.size() && g.cell_key[at] < first) ++at;
+          size_t end = at;
+          while (end < g.cell_key.size() && g.cell_key[end] <= first + 2) ++end;
+          runs_[3 * dx + dy] = {g.cell_start[at], g.cell_start[end]};
+        }
+    }
+    CellSearch& s_;
+    size_t cursor_[9];
+    Range runs_[9], wide_[25];
+  };
 
   // Squared distance below which every point outside the block lies: to the
   // block's nearest face, plus one (the faces are between grid points).
@@ -239,14 +282,14 @@ class CellSearch {
 
   // The 5x5x5 block around point s as 25 runs, found by binary search: for the
   // few points whose k + 1 nearest are not all in the 3x3x3 block.
-  void gather_wide(uint32_t s) {
+  void gather_wide(uint32_t s, Range* wide) const {
     const uint64_t key = g_.key_of({g_.x[s], g_.y[s], g_.z[s]});
     for (int dx = -2; dx <= 2; ++dx)
       for (int dy = -2; dy <= 2; ++dy) {
         const uint64_t first = key + dx * int64_t(g_.step_x()) + dy * int64_t(g_.step_y()) - 2;
         auto at = std::lower_bound(g_.cell_key.begin(), g_.cell_key.end(), first);
         auto end = std::upper_bound(at, std::min(at + 5, g_.cell_key.end()), first + 4);
-        wide_[5 * (dx + 2) + (dy + 2)] = {g_.cell_start[at - g_.cell_key.begin()], g_.cell_start[end - g_.cell_key.begin()]};
+        wide[5 * (dx + 2) + (dy + 2)] = {g_.cell_start[at - g_.cell_key.begin()], g_.cell_start[end - g_.cell_key.begin()]};
       }
   }
 
@@ -268,13 +311,13 @@ class CellSearch {
     return dist(want - 2) < dist(want - 1) && dist(want - 2) < (int64_t(1) << 23) ? Outcome::found : Outcome::tie;
   }
 
-  void search_point(uint32_t s) {
+  void search_point(uint32_t s, const Range* runs, Range* wide) {
     uint64_t top[kMaxWant];
     size_t got = 0;
-    Outcome o = search(s, runs_, 9, 1, top, got);
+    Outcome o = search(s, runs, 9, 1, top, got);
     if (o == Outcome::beyond) {
-      gather_wide(s);
-      o = search(s, wide_, 25, 2, top, got);
+      gather_wide(s, wide);
+      o = search(s, wide, 25, 2, top, got);
     }
     const uint32_t i = g_.sorted[s];
     uint32_t* out = nn_.index.data() + size_t(i) * size_t(k_);
@@ -289,11 +332,9 @@ class CellSearch {
   NearestNeighbours& nn_;
   KdSearch kd_;
   CellGrid g_;
-  size_t cursor_[9];
-  Range runs_[9], wide_[25];
 };
 
-NearestNeighbours nearest_neighbours(const std::vector<Vec3i>& pts, int k) {
+NearestNeighbours nearest_neighbours(const std::vector<Vec3i>& pts, int k, int threads) {
   NearestNeighbours nn;
   const size_t n = pts.size();
   nn.k = k;
@@ -306,7 +347,7 @@ NearestNeighbours nearest_neighbours(const std::vector<Vec3i>& pts, int k) {
     return nn;
   }
   CellSearch search(pts, k, nn);
-  search.run();
+  search.run(threads);
   return nn;
 }
 
@@ -397,11 +438,11 @@ void minimum_spanning_forest(const std::vector<Vec3i>& pts, const EdgeGraph& g, 
 
 }  // namespace
 
-EdgeGraph build_edge_graph(const std::vector<Vec3i>& pts, int k) {
+EdgeGraph build_edge_graph(const std::vector<Vec3i>& pts, int k, int threads) {
   const uint32_t n = uint32_t(pts.size());
   EdgeGraph g;
   {
-    NearestNeighbours nn = nearest_neighbours(pts, k);
+    NearestNeighbours nn = nearest_neighbours(pts, k, threads);
     symmetric_rows(pts, nn, g);
   }
   DisjointSets sets(n);

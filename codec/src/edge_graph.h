@@ -35,6 +35,8 @@ struct EdgeGraph {
 };
 
 // `points` must be distinct.  Parts are numbered by their smallest point index.
-EdgeGraph build_edge_graph(const std::vector<Vec3i>& points, int neighbours = kNeighbours);
+// The neighbour search runs on up to `threads` threads; the graph is the same
+// for any number.
+EdgeGraph build_edge_graph(const std::vector<Vec3i>& points, int neighbours = kNeighbours, int threads = 1);
 
 }  // namespace ptz

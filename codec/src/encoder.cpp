@@ -185,14 +185,23 @@ class StreamWriter {
     kids_.assign(plan_.children.begin() + plan_.child_offsets[v], plan_.children.begin() + plan_.child_offsets[v + 1]);
     const Predictions pr = predict(plan_.edge[v], plan_.normal[v]);
     corr_bits_.resize(kids_.size());
+    // What is the same for every child: the axial frame and a lone child's symbols.
+    const CorrectionContext base{kBase, plan_.normal[v], plan_.edge[v], cls_[v]};
+    const frame::AxisFrame f = radial_ ? m_->radial.escape().frame_of(base) : m_->axial.frame_of(base);
+    float first[kPredictors], then_end[kPredictors];  // summed in the same order as before: same floats
+    for (Predictor p : {kForward, kLeft, kRight, kBase}) {
+      first[p] = m_->symbols.cost(own, kListStart, p);
+      then_end[p] = m_->symbols.cost(own, p, kTerminator);
+    }
     for (size_t i = 0; i < kids_.size(); ++i) {
       Predictor best = kForward;
       float best_bits = INFINITY;
       for (Predictor p : {kForward, kLeft, kRight, kBase}) {
-        const CorrectionContext ctx{p, plan_.normal[v], plan_.edge[v], cls_[v]};
+        CorrectionContext ctx = base;
+        ctx.predictor = p;
         const Vec3i c = plan_.edge[kids_[i]] - pr.p[p];
-        corr_bits_[i][p] = radial_ ? m_->radial.cost(ctx, c) : m_->axial.cost(ctx, c);
-        const float b = corr_bits_[i][p] + m_->symbols.cost(own, kListStart, p) + m_->symbols.cost(own, p, kTerminator);
+        corr_bits_[i][p] = radial_ ? m_->radial.cost(f, ctx, c) : m_->axial.cost(f, ctx, c);
+        const float b = corr_bits_[i][p] + first[p] + then_end[p];
         if (b < best_bits) { best_bits = b; best = p; }
       }
       predictor_[kids_[i]] = best;
@@ -330,7 +339,7 @@ Status encode_cloud(const double* xyz, size_t count, const EncodeOptions& opt, s
 
   // The graph is built once; each tree cost the effort level allows gives a forest
   // and its candidate encodings, and the smallest file over all of them is kept.
-  EdgeGraph graph = build_edge_graph(u.points);
+  EdgeGraph graph = build_edge_graph(u.points, kNeighbours, std::max(1, opt.threads));
   st.parts = graph.part_root.size();
   for (double l : graph.part_L) st.max_L = std::max(st.max_L, l);
   // The smallest candidate so far, and the best size per coder with its tree.

@@ -154,6 +154,8 @@ class RangeDecoder {
   uint32_t range_ = 0xFFFFFFFFu;
 };
 
+inline int bit_length(uint32_t v) { return v ? 32 - __builtin_clz(v) : 0; }
+
 // Adaptive Exp-Golomb: an unsigned integer as its bit length k (unary, one adaptive
 // model per position), then its k-1 bits below the leading one, the top two of
 // them adaptive (they carry most of the skew) and the rest equiprobable.
@@ -192,8 +194,7 @@ class IntModel {
 };
 
 inline void UIntModel::encode(RangeEncoder& rc, uint32_t v) {
-  int k = 0;
-  while (k < 32 && (v >> k)) ++k;              // bit length
+  const int k = bit_length(v);
   for (int i = 0; i < k; ++i) rc.encode_bit(length_[i], 1);
   if (k < kMaxLength - 1) rc.encode_bit(length_[k], 0);
   if (k < 2) return;
@@ -212,8 +213,7 @@ inline void UIntModel::encode(RangeEncoder& rc, uint32_t v) {
 }
 
 inline float UIntModel::cost(uint32_t v) const {
-  int k = 0;
-  while (k < 32 && (v >> k)) ++k;
+  const int k = bit_length(v);
   float bits = 0;
   for (int i = 0; i < k; ++i) bits += bit_cost(length_[i], 1);
   if (k < kMaxLength - 1) bits += bit_cost(length_[k], 0);

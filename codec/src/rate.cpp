@@ -30,8 +30,7 @@ float shell_bits(uint32_t r) {
 }
 }  // namespace
 
-float AxialCoder::cost(const CorrectionContext& ctx, Vec3i c) const {
-  const frame::AxisFrame f = rich_ ? frame::axis_frame(ctx) : frame::kGridAxes;
+float AxialCoder::cost(const frame::AxisFrame& f, const CorrectionContext& ctx, Vec3i c) const {
   uint8_t cls = rich_ ? ctx.parent_class : 0;
   uint64_t sum = 0;
   float bits = 0;
@@ -44,10 +43,12 @@ float AxialCoder::cost(const CorrectionContext& ctx, Vec3i c) const {
   return bits;
 }
 
-float RadialCoder::cost(const CorrectionContext& ctx, Vec3i c) const {
+float RadialCoder::cost(const CorrectionContext& ctx, Vec3i c) const { return cost(escape_.frame_of(ctx), ctx, c); }
+
+float RadialCoder::cost(const frame::AxisFrame& f, const CorrectionContext& ctx, Vec3i c) const {
   uint32_t r = rounded_length(c);
   float bits = length_[ctx.predictor][rich_ ? ctx.parent_class : 0].cost(r);
-  if (r > uint32_t(kRadialMaxShell)) return bits + escape_.cost(ctx, c);
+  if (r > uint32_t(kRadialMaxShell)) return bits + escape_.cost(f, ctx, c);
   return bits + shell_bits(r);
 }
 

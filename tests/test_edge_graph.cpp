@@ -1,0 +1,53 @@
+// The kNN graph and its bound L (steps 1 and 2) built on several threads: each
+// thread takes a run of cells, and the graph must not depend on the split.
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+
+#include "edge_graph.h"
+
+using namespace ptz;
+
+namespace {
+
+// A wavy sheet on the integer grid, big enough for several threads' runs of cells
+// (the search splits only above 4096 cells per thread); the regular spacing makes
+// many neighbours tie, so the k-d tree fallback is asked from every thread too.
+std::vector<Vec3i> sheet(int nx, int ny) {
+  std::vector<Vec3i> p;
+  for (int i = 0; i < nx; ++i)
+    for (int j = 0; j < ny; ++j) p.push_back({3 * i + 5, 3 * j + 5, int(40 + 20 * std::sin(i * 0.05) * std::cos(j * 0.07))});
+  return p;
+}
+
+std::vector<Vec3i> scattered(int n) {
+  std::mt19937 rng(11);
+  std::uniform_int_distribution<int> d(0, 4000);
+  std::vector<Vec3i> p;
+  for (int i = 0; i < n; ++i) p.push_back({d(rng), d(rng), d(rng) / 8});
+  std::sort(p.begin(), p.end(), [](const Vec3i& a, const Vec3i& b) {
+    return a.x != b.x ? a.x < b.x : a.y != b.y ? a.y < b.y : a.z < b.z;
+  });
+  p.erase(std::unique(p.begin(), p.end()), p.end());
+  return p;
+}
+
+}  // namespace
+
+TEST_CASE("edge graph: the same on one thread and on several", "[graph]") {
+  for (const std::vector<Vec3i>& pts : {sheet(260, 240), scattered(60000)}) {
+    const EdgeGraph one = build_edge_graph(pts, kNeighbours, 1);
+    REQUIRE(one.adjacency.size() > pts.size());  // a real graph, not an empty one
+    for (int threads : {2, 3, 8}) {
+      // Compared as booleans: Catch would print a mismatch of these vectors for minutes.
+      const EdgeGraph many = build_edge_graph(pts, kNeighbours, threads);
+      CHECK((many.offsets == one.offsets));
+      CHECK((many.adjacency == one.adjacency));
+      CHECK((many.part == one.part));
+      CHECK((many.part_L == one.part_L));
+      CHECK((many.part_root == one.part_root));
+    }
+  }
+}
