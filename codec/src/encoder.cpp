@@ -57,20 +57,14 @@ struct Plan {
   std::vector<uint32_t> roots;        // one per part, in coding order
 };
 
-// Step 4a: edges and normals, walking the forest in the order it was built
-// (parents first), with the normal propagation the decoder repeats.
-void edges_and_normals(const std::vector<Vec3i>& pts, const SpanningForest& f, Plan& plan) {
-  const size_t n = pts.size();
-  plan.edge.assign(n, Vec3i{});
-  plan.normal.assign(n, kRootNormal);
+// Step 4a: edges and normals, as the tree computed them (parents first, with the
+// normal propagation the decoder repeats).
+void edges_and_normals(SpanningForest& f, Plan& plan) {
+  plan.edge = std::move(f.edge);
+  plan.normal = std::move(f.normal);
   plan.parent = f.parent;
-  plan.is_root.assign(n, 0);
-  for (uint32_t v : f.order) {
-    const uint32_t u = f.parent[v];
-    if (u == kNoParent) { plan.is_root[v] = 1; continue; }
-    plan.edge[v] = pts[v] - pts[u];
-    plan.normal[v] = propagate_normal(plan.normal[u], plan.edge[u], plan.edge[v]);
-  }
+  plan.is_root.assign(f.parent.size(), 0);
+  for (uint32_t v : f.order) plan.is_root[v] = f.parent[v] == kNoParent;
 }
 
 // Step 4b: each vertex's children, in compressed rows.
@@ -245,7 +239,14 @@ class StreamWriter {
 
   // The list in canonical order B, L, R, F (stable), then T.
   void write_list(RangeEncoder& tree, uint8_t own) {
-    std::stable_sort(kids_.begin(), kids_.end(), [&](uint32_t a, uint32_t b) { return predictor_[a] < predictor_[b]; });
+    // A stable insertion sort: lists are short, and std::stable_sort takes and frees
+    // a buffer for each (5% of the encoder's instructions on igea went to that).
+    for (size_t i = 1; i < kids_.size(); ++i) {
+      const uint32_t w = kids_[i];
+      size_t j = i;
+      for (; j > 0 && predictor_[kids_[j - 1]] > predictor_[w]; --j) kids_[j] = kids_[j - 1];
+      kids_[j] = w;
+    }
     uint8_t prev = kListStart;
     for (uint32_t w : kids_) {
       m_->symbols.encode(tree, own, prev, predictor_[w]);
@@ -349,8 +350,8 @@ Status encode_cloud(const double* xyz, size_t count, const EncodeOptions& opt, s
   for (size_t t = 0; t < costs.size(); ++t) {
     Plan plan;
     {
-      const SpanningForest forest = build_spanning_forest(u.points, graph, costs[t]);
-      edges_and_normals(u.points, forest, plan);
+      SpanningForest forest = build_spanning_forest(u.points, graph, costs[t]);
+      edges_and_normals(forest, plan);
       child_lists(forest, graph.part_root, plan);
     }
     // The last forest is built: the graph's memory goes before the candidates'

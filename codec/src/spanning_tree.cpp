@@ -111,8 +111,10 @@ class EdgeCost {
 class TreeBuilder {
  public:
   TreeBuilder(const std::vector<Vec3i>& pts, const EdgeGraph& g, const TreeCost& cost, SpanningForest& f)
-      : cost_(cost), pts_(pts), g_(g), f_(f), edge_(pts.size()), normal_(pts.size(), kRootNormal),
-        best_(pts.size(), INFINITY) {}
+      : cost_(cost), pts_(pts), g_(g), f_(f), edge_(f.edge), normal_(f.normal), best_(pts.size(), INFINITY) {
+    edge_.assign(pts.size(), Vec3i{});
+    normal_.assign(pts.size(), kRootNormal);
+  }
 
   void grow(uint32_t root) {
     uint32_t last = root;
@@ -171,8 +173,8 @@ class TreeBuilder {
   const std::vector<Vec3i>& pts_;
   const EdgeGraph& g_;
   SpanningForest& f_;
-  std::vector<Vec3i> edge_;
-  std::vector<Vec3d> normal_;
+  std::vector<Vec3i>& edge_;    // the forest's
+  std::vector<Vec3d>& normal_;
   std::vector<double> best_;  // cheapest offer so far, or kInTree
   CandidateHeap heap_;
   std::vector<Candidate> offer_;  // the offers of one add()

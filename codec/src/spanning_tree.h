@@ -21,6 +21,10 @@ constexpr uint32_t kNoParent = UINT32_MAX;
 struct SpanningForest {
   std::vector<uint32_t> parent;  // kNoParent for roots
   std::vector<uint32_t> order;   // vertices in the order they joined, part by part
+  // What the tree's costs were computed from, and the decoder computes again: each
+  // vertex's edge from its parent (0 at a root) and its propagated normal.
+  std::vector<Vec3i> edge;
+  std::vector<Vec3d> normal;
 };
 
 // How the tree prices an edge (encoder only; the format is unaffected).
