@@ -54,12 +54,10 @@ struct NearestNeighbours {
   }
 };
 
-// The reference search: one nanoflann query per point.  Its float distances are
-// exact while below 2^24 and its ties are broken by the order it visits the tree,
-// which only the tree itself knows; the cell search below defers to it for a
-// point whose neighbour set depends on either.
-// Queries may come from several threads: the tree is built once, by the first, and
-// nanoflann's searches only read it.
+// The k-d tree search (nanoflann), for the few points the cell search below cannot
+// settle: those whose nearest lie beyond the 5x5x5 block of cells around them (an
+// outlier far from the rest).  Queries may come from several threads: the tree is
+// built once, by the first, and nanoflann's searches only read it.
 class KdSearch {
  public:
   KdSearch(const std::vector<Vec3i>& pts, int k)
@@ -181,11 +179,13 @@ void bucket_points(const std::vector<Vec3i>& pts, int k, CellGrid& g) {
   }
 }
 
-// The k nearest others of each point from the 3x3x3 block of cells around it.
-// The result is the reference's whenever it is unique: the block provably holds
-// the k + 1 nearest, the k-th is strictly nearer than the (k + 1)-th, and the
-// distances are small enough to be exact in nanoflann's floats (below 2^23, so
-// that its running sums stay below 2^24).  Other points ask KdSearch.
+// The k nearest others of each point from the 3x3x3 block of cells around it (or
+// the 5x5x5 block where that may miss one), by exact integer distance, equal
+// distances in cell order: a point's neighbour set is the same whichever thread
+// finds it.  (Ties used to go to the k-d tree, whose order only the tree knows: on
+// grid data neighbours often tie, and building the tree for them cost a third as
+// much as the whole cell search on igea.)  Points whose nearest may lie beyond the
+// wide block ask KdSearch.
 class CellSearch {
  public:
   CellSearch(const std::vector<Vec3i>& pts, int k, NearestNeighbours& nn) : pts_(pts), k_(k), nn_(nn), kd_(pts, k) {
@@ -274,6 +274,7 @@ class CellSearch {
         const int64_t ddx = g_.x[t] - px, ddy = g_.y[t] - py, ddz = g_.z[t] - pz;
         const uint64_t d = uint64_t(ddx * ddx + ddy * ddy + ddz * ddz);
         const uint64_t key = (std::min<uint64_t>(d, UINT32_MAX - 1) << 32 | t) | -uint64_t(d == 0);
+        if (key >= top[want - 1]) continue;  // most of the block, once the list has filled
         for (size_t j = want - 1; j > 0; --j) top[j] = std::min(top[j], std::max(top[j - 1], key));
         top[0] = std::min(top[0], key);
       }
@@ -293,12 +294,12 @@ class CellSearch {
       }
   }
 
-  enum class Outcome { found, tie, beyond };  // beyond: the block may miss one of the nearest
+  enum class Outcome { found, beyond };  // beyond: the block may miss one of the nearest
 
   // The k + 1 nearest in the given runs of cells `reach` around point s.
   Outcome search(uint32_t s, const Range* runs, size_t count, int reach, uint64_t* top, size_t& got) const {
     const int32_t px = g_.x[s], py = g_.y[s], pz = g_.z[s];
-    const size_t want = size_t(k_) + 1;  // one more than kept, to see a tie at the boundary
+    const size_t want = size_t(k_) + 1;  // one more than kept: all of the k nearest are then provably in the block
     if (want == kWant) nearest<kWant>(runs, count, px, py, pz, top);
     else nearest<0>(runs, count, px, py, pz, top);
     got = 0;
@@ -308,7 +309,7 @@ class CellSearch {
     auto dist = [&](size_t j) { return int64_t(top[j] >> 32); };
     if (got < want || dist(want - 1) >= std::min<int64_t>(outside_bound(px, py, pz, reach), UINT32_MAX - 1))
       return Outcome::beyond;
-    return dist(want - 2) < dist(want - 1) && dist(want - 2) < (int64_t(1) << 23) ? Outcome::found : Outcome::tie;
+    return Outcome::found;
   }
 
   void search_point(uint32_t s, const Range* runs, Range* wide) {
