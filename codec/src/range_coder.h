@@ -36,13 +36,13 @@ struct BitModel {
 };
 
 // Bits an adaptive decision would cost now, -log2 P(bit), for the encoder's
-// rate-based choices (not part of the format): P quantised to 1/4096.
-const float* bit_cost_table();  // 4096 entries, rate.cpp (encoder library)
+// rate-based choices (not part of the format): P quantised to 1/4096, as
+// table[min(4095, (bit ? 65536 - p0 : p0) >> 4)] at the step's midpoint.  The table
+// is kept per bit and indexed so that one load, with no branch or clamp, gives
+// that: for bit 1, (65536 - p0) >> 4 = 4096 - ((p0 + 15) >> 4).
+extern const float* const kBitCost;  // [bit * 4097 + ((p0 + 15 * bit) >> 4)], rate.cpp (encoder library)
 inline float bit_cost(const BitModel& m, int bit) {
-  static const float* const table = bit_cost_table();
-  const uint32_t p0 = m.p0();
-  const uint32_t p = (bit ? 65536 - p0 : p0) >> 4;
-  return table[p > 4095 ? 4095 : p];
+  return kBitCost[uint32_t(bit) * 4097 + ((m.p0() + 15 * uint32_t(bit)) >> 4)];
 }
 
 constexpr uint32_t kTop = 1u << 24;

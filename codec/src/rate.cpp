@@ -1,6 +1,7 @@
 // What the encoder's rate-based choices price symbols with: the bits each coder
 // would spend on a value in its models' current state.  Encoder only (the
 // decoder library does not link this file).
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <mutex>
@@ -10,15 +11,21 @@
 
 namespace ptz {
 
-// -log2(p / 2^16) at the midpoint of each 1/4096 step.
-const float* bit_cost_table() {
-  static const std::array<float, 4096> t = [] {
-    std::array<float, 4096> c{};
-    for (int i = 0; i < 4096; ++i) c[i] = float(-std::log2((i + 0.5) / 4096.0));
-    return c;
-  }();
+namespace {
+// -log2(p / 2^16) at the midpoint of each 1/4096 step, laid out for bit_cost.
+const float* make_bit_costs() {
+  static std::array<float, 2 * 4097> t;
+  auto step = [](int i) { return float(-std::log2((std::min(i, 4095) + 0.5) / 4096.0)); };
+  for (int j = 0; j <= 4096; ++j) {
+    t[j] = step(j);              // bit 0: j = p0 >> 4 (at most 4095)
+    t[4097 + j] = step(4096 - j);  // bit 1: j = (p0 + 15) >> 4
+  }
   return t.data();
 }
+}  // namespace
+
+// Built during static initialisation: nothing prices a decision before main.
+const float* const kBitCost = make_bit_costs();
 
 namespace {
 // log2 K(r), the bits of a radial index on shell r.
