@@ -35,6 +35,7 @@ std::vector<Case> synthetic_cases() {
       {"collinear points", [] { Points p; for (int i = 0; i < 700; ++i) p.insert(p.end(), {i * 0.5, i * 0.25, -i * 1.0}); return p; }()},
       {"two far-apart parts", concat(wavy_grid(40, 40), translated(wavy_grid(40, 40), 100.0))},
       {"duplicated grid", concat(plane_grid(30, 30), plane_grid(30, 30))},
+      {"large curved sheet (context sets settled on a prefix)", wavy_grid(300, 240)},
   };
 }
 
@@ -69,13 +70,14 @@ TEST_CASE("round trip: more points than a coarse grid has cells become counted d
 }
 
 TEST_CASE("round trip: automatic coder keeps the smaller of axial and radial", "[roundtrip]") {
-  Points p = random_sphere(4000);
-  ptz::EncodeStats st;
-  std::vector<uint8_t> best = encode_or_fail(p, ptz::Coder::automatic, 12, &st);
-  size_t axial = encode_or_fail(p, ptz::Coder::axial).size(), radial = encode_or_fail(p, ptz::Coder::radial).size();
-  CHECK(best.size() == std::min(axial, radial));
-  CHECK(st.axial_bytes == axial);
-  CHECK(st.radial_bytes == radial);
+  for (const Points& p : {random_sphere(4000), wavy_grid(300, 240)}) {
+    ptz::EncodeStats st;
+    std::vector<uint8_t> best = encode_or_fail(p, ptz::Coder::automatic, 12, &st);
+    size_t axial = encode_or_fail(p, ptz::Coder::axial).size(), radial = encode_or_fail(p, ptz::Coder::radial).size();
+    CHECK(best.size() == std::min(axial, radial));
+    CHECK(st.axial_bytes == axial);
+    CHECK(st.radial_bytes == radial);
+  }
 }
 
 TEST_CASE("determinism: the same input gives the same bytes", "[roundtrip]") {
@@ -84,7 +86,9 @@ TEST_CASE("determinism: the same input gives the same bytes", "[roundtrip]") {
 }
 
 TEST_CASE("determinism: candidate encodings on threads give the same bytes as on one", "[roundtrip]") {
-  for (const Points& p : {wavy_grid(70, 60), concat(random_sphere(2000), plane_grid(30, 30))}) {
+  // The last cloud is large enough (over 65536 points) for each coder to settle its
+  // context set on a prefix of the walk and write only that one in full.
+  for (const Points& p : {wavy_grid(70, 60), concat(random_sphere(2000), plane_grid(30, 30)), wavy_grid(300, 240)}) {
     std::vector<double> xyz(p.begin(), p.end());
     std::vector<uint8_t> one, many;
     ptz::EncodeOptions opt;

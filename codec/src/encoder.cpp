@@ -6,6 +6,7 @@
 #include <atomic>
 #include <future>
 #include <cmath>
+#include <cstdint>
 #include <memory>
 #include <new>
 
@@ -114,40 +115,53 @@ constexpr size_t kMaxListPriced = 16;  // longer lists (rare) keep their per-chi
 class StreamWriter {
  public:
   StreamWriter(const UniquePoints& u, const Plan& plan, int bits, Candidate& cand)
-      : u_(u), plan_(plan), bits_(bits), cand_(cand), m_(std::make_unique<ChunkModels>(cand.contexts)),
+      : u_(u), plan_(plan), bits_(bits), cand_(with_streams(cand, u.points.size())),
+        m_(std::make_unique<ChunkModels>(cand.contexts)),
         radial_(cand.coder == Coder::radial),
         has_dups_(u.has_duplicates),
-        predictor_(u.points.size(), kBase), cls_(u.points.size(), 0), correction_(u.points.size()) {
-    const size_t n = u.points.size();
-    cand.streams.assign(3, {});
-    // Room for the streams up front (address space only; pages are touched as the
-    // bytes come), so that they are never copied while they grow.
-    cand.streams[0].reserve(n / 2 + 64);
-    cand.streams[1].reserve(4 * n + 64);
-  }
+        predictor_(u.points.size(), kBase), cls_(u.points.size(), 0), correction_(u.points.size()) {}
+  StreamWriter(const StreamWriter&) = delete;
+  StreamWriter& operator=(const StreamWriter&) = delete;
 
-  void run() {
-    RangeEncoder tree(cand_.streams[0]), geom(cand_.streams[1]), dup(cand_.streams[2]);
-    std::vector<uint32_t> stack;
-    for (uint32_t r : plan_.roots) {
-      stack.push_back(r);
-      while (!stack.empty()) {
-        const uint32_t v = stack.back();
-        stack.pop_back();
-        const uint8_t own = plan_.is_root[v] ? kRootContext : predictor_[v];
-        write_position(geom, v);
-        if (has_dups_) write_duplicates(dup, v);
-        choose_predictors(v, own);
-        write_list(tree, own);
-        for (size_t i = kids_.size(); i-- > 0;) stack.push_back(kids_[i]);
+  // Writes the walk's next vertices until `limit` have been written in all, or the
+  // walk has ended (so that a candidate can be written in parts).
+  void write_until(size_t limit) {
+    while (written_ < limit) {
+      if (stack_.empty()) {
+        if (next_root_ == plan_.roots.size()) return;
+        stack_.push_back(plan_.roots[next_root_++]);
       }
+      const uint32_t v = stack_.back();
+      stack_.pop_back();
+      const uint8_t own = plan_.is_root[v] ? kRootContext : predictor_[v];
+      write_position(geom_, v);
+      if (has_dups_) write_duplicates(dup_, v);
+      choose_predictors(v, own);
+      write_list(tree_, own);
+      for (size_t i = kids_.size(); i-- > 0;) stack_.push_back(kids_[i]);
+      ++written_;
     }
-    tree.finish();
-    geom.finish();
-    if (has_dups_) dup.finish();
   }
+  // The whole walk, then the streams' last bytes.
+  void finish() {
+    write_until(SIZE_MAX);
+    tree_.finish();
+    geom_.finish();
+    if (has_dups_) dup_.finish();
+  }
+  size_t bytes_so_far() const { return cand_.bytes(); }
 
  private:
+  // The candidate's three streams, before the coders below bind to them, with room
+  // up front (address space only; pages are touched as the bytes come), so that
+  // they are never copied while they grow.
+  static Candidate& with_streams(Candidate& cand, size_t n) {
+    cand.streams.assign(3, {});
+    cand.streams[0].reserve(n / 2 + 64);
+    cand.streams[1].reserve(4 * n + 64);
+    return cand;
+  }
+
   // A root's position (the first directly, the others from the previous root), or
   // the vertex's correction in its parent's context.
   void write_position(RangeEncoder& geom, uint32_t v) {
@@ -268,29 +282,76 @@ class StreamWriter {
   uint32_t prev_extra_ = 0;
   Vec3i prev_root_{};
   bool first_root_ = true;
+  RangeEncoder tree_{cand_.streams[0]}, geom_{cand_.streams[1]}, dup_{cand_.streams[2]};
+  std::vector<uint32_t> stack_;  // the walk: vertices still to write
+  size_t next_root_ = 0, written_ = 0;
 };
 
-void write_streams(const UniquePoints& u, const Plan& plan, int bits, Candidate& cand) {
-  StreamWriter(u, plan, bits, cand).run();
-}
-
-// Every candidate the options allow, written on up to `threads` threads (they
-// share only read-only data and the thread-safe shell table).
-std::vector<Candidate> write_candidates(const UniquePoints& u, const Plan& plan, const EncodeOptions& opt, int bits) {
-  std::vector<Candidate> all;
-  for (Coder c : {Coder::axial, Coder::radial})
-    for (ContextSet cs : {ContextSet::simple, ContextSet::rich})
-      if (opt.coder == Coder::automatic || opt.coder == c) all.push_back({c, cs, {}, {}, 0});
-  const size_t workers = std::min<size_t>(all.size(), size_t(std::max(1, opt.threads)));
+// Runs job(i) for every i in `which` on up to `threads` threads (the jobs share only
+// read-only data and the thread-safe shell table).
+template <class Job>
+void in_parallel(const std::vector<size_t>& which, int threads, const Job& job) {
+  const size_t workers = std::min<size_t>(which.size(), size_t(std::max(1, threads)));
   std::atomic<size_t> next{0};
   auto work = [&] {
-    for (size_t i; (i = next++) < all.size();) write_streams(u, plan, bits, all[i]);
+    for (size_t i; (i = next++) < which.size();) job(which[i]);
   };
   std::vector<std::future<void>> helpers;
   for (size_t t = 1; t < workers; ++t) helpers.push_back(std::async(std::launch::async, work));
   work();
   for (auto& h : helpers) h.get();  // rethrows a helper's bad_alloc
-  return all;
+}
+
+// A large cloud settles its context set early: each coder writes both sets for the
+// first eighth of the walk, keeps the one whose size, extrapolated from the second
+// sixteenth, is smaller, and only that one goes on to the end.  This roughly halves
+// the candidates' time; smaller clouds, where the richer set's slower learning
+// weighs more, still write every candidate in full.
+constexpr size_t kSettleContextsAbove = 65536;  // unique points
+
+size_t extrapolated_bytes(size_t at_half, size_t at_prefix, size_t half, size_t prefix, size_t n) {
+  const double slope = double(at_prefix - at_half) / double(prefix - half);
+  return at_prefix + size_t(slope * double(n - prefix));
+}
+
+// Every candidate the options allow (of a large cloud, the better context set of
+// each coder), written on up to `threads` threads.  The choice does not depend on
+// the thread count.
+std::vector<Candidate> write_candidates(const UniquePoints& u, const Plan& plan, const EncodeOptions& opt, int bits) {
+  std::vector<Candidate> all;
+  for (Coder c : {Coder::axial, Coder::radial})
+    for (ContextSet cs : {ContextSet::simple, ContextSet::rich})
+      if (opt.coder == Coder::automatic || opt.coder == c) all.push_back({c, cs, {}, {}, 0});
+  const size_t n = u.points.size();
+  std::vector<std::unique_ptr<StreamWriter>> writers(all.size());
+  std::vector<size_t> kept;
+  if (n <= kSettleContextsAbove) {
+    for (size_t i = 0; i < all.size(); ++i) kept.push_back(i);
+  } else {
+    const size_t half = n / 16, prefix = n / 8;
+    // One coder's pair at a time, so that at most three writers are alive.
+    for (size_t first = 0; first < all.size(); first += 2) {
+      std::vector<size_t> estimate(all.size());
+      in_parallel({first, first + 1}, opt.threads, [&](size_t i) {
+        writers[i] = std::make_unique<StreamWriter>(u, plan, bits, all[i]);
+        writers[i]->write_until(half);
+        const size_t at_half = writers[i]->bytes_so_far();
+        writers[i]->write_until(prefix);
+        estimate[i] = extrapolated_bytes(at_half, writers[i]->bytes_so_far(), half, prefix, n);
+      });
+      const size_t keep = estimate[first + 1] < estimate[first] ? first + 1 : first;
+      writers[keep == first ? first + 1 : first].reset();
+      kept.push_back(keep);
+    }
+  }
+  in_parallel(kept, opt.threads, [&](size_t i) {
+    if (!writers[i]) writers[i] = std::make_unique<StreamWriter>(u, plan, bits, all[i]);
+    writers[i]->finish();
+    writers[i].reset();
+  });
+  std::vector<Candidate> out;
+  for (size_t i : kept) out.push_back(std::move(all[i]));
+  return out;
 }
 
 // The tree costs tried at each effort level.  Effort 1 is the paper's cost with the
