@@ -34,12 +34,23 @@ std::vector<Vec3i> scattered(int n) {
   return p;
 }
 
+// A dense patch with a few points far from it and from each other: their nearest
+// lie beyond every block of cells the search widens to, so the k-d tree answers.
+std::vector<Vec3i> patch_and_outliers() {
+  std::vector<Vec3i> p = sheet(120, 110);
+  for (int i = 0; i < 12; ++i) p.push_back({100000 + 40000 * i, 300000 - 17000 * i, 5 + 90000 * (i % 3)});
+  return p;
+}
+
 }  // namespace
 
 TEST_CASE("edge graph: the same on one thread and on several", "[graph]") {
-  for (const std::vector<Vec3i>& pts : {sheet(260, 240), scattered(60000)}) {
+  for (const std::vector<Vec3i>& pts : {sheet(260, 240), scattered(60000), patch_and_outliers()}) {
     const EdgeGraph one = build_edge_graph(pts, kNeighbours, 1);
     REQUIRE(one.adjacency.size() > pts.size());  // a real graph, not an empty one
+    bool every_point_has_an_edge = true;
+    for (uint32_t v = 0; v < pts.size(); ++v) every_point_has_an_edge &= one.offsets[v + 1] > one.offsets[v];
+    CHECK(every_point_has_an_edge);
     for (int threads : {2, 3, 8}) {
       // Compared as booleans: Catch would print a mismatch of these vectors for minutes.
       const EdgeGraph many = build_edge_graph(pts, kNeighbours, threads);

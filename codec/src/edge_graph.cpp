@@ -55,7 +55,7 @@ struct NearestNeighbours {
 };
 
 // The k-d tree search (nanoflann), for the few points the cell search below cannot
-// settle: those whose nearest lie beyond the 5x5x5 block of cells around them (an
+// settle: those whose nearest lie beyond the 17x17x17 block of cells around them (an
 // outlier far from the rest).  Queries may come from several threads: the tree is
 // built once, by the first, and nanoflann's searches only read it.
 class KdSearch {
@@ -180,12 +180,12 @@ void bucket_points(const std::vector<Vec3i>& pts, int k, CellGrid& g) {
 }
 
 // The k nearest others of each point from the 3x3x3 block of cells around it (or
-// the 5x5x5 block where that may miss one), by exact integer distance, equal
+// a wider block where that may miss one), by exact integer distance, equal
 // distances in cell order: a point's neighbour set is the same whichever thread
 // finds it.  (Ties used to go to the k-d tree, whose order only the tree knows: on
 // grid data neighbours often tie, and building the tree for them cost a third as
 // much as the whole cell search on igea.)  Points whose nearest may lie beyond the
-// wide block ask KdSearch.
+// widest block ask KdSearch, built only then.
 class CellSearch {
  public:
   CellSearch(const std::vector<Vec3i>& pts, int k, NearestNeighbours& nn) : pts_(pts), k_(k), nn_(nn), kd_(pts, k) {
@@ -208,6 +208,7 @@ class CellSearch {
   }
 
   static constexpr size_t kMaxWant = CellSearchLimit::kMaxWant;
+  static constexpr int kMaxReach = 8;
 
  private:
   struct Range { uint32_t begin, end; };
@@ -246,7 +247,8 @@ class CellSearch {
     }
     CellSearch& s_;
     size_t cursor_[9];
-    Range runs_[9], wide_[25];
+    Range runs_[9];
+    std::vector<Range> wide_;
   };
 
   // Squared distance below which every point outside the block lies: to the
@@ -281,16 +283,21 @@ class CellSearch {
     for (size_t j = 0; j < want; ++j) out[j] = top[j];
   }
 
-  // The 5x5x5 block around point s as 25 runs, found by binary search: for the
-  // few points whose k + 1 nearest are not all in the 3x3x3 block.
-  void gather_wide(uint32_t s, Range* wide) const {
+  // The block of cells `reach` around point s as (2 reach + 1)^2 runs along z, found
+  // by binary search: for the few points whose k + 1 nearest are not all in the
+  // 3x3x3 block.  (Where a neighbour cell's coordinate would leave its key field,
+  // the run takes in other cells too: extra candidates, measured exactly, that
+  // change nothing.)
+  void gather(uint32_t s, int reach, std::vector<Range>& out) const {
+    out.clear();
     const uint64_t key = g_.key_of({g_.x[s], g_.y[s], g_.z[s]});
-    for (int dx = -2; dx <= 2; ++dx)
-      for (int dy = -2; dy <= 2; ++dy) {
-        const uint64_t first = key + dx * int64_t(g_.step_x()) + dy * int64_t(g_.step_y()) - 2;
+    const int64_t width = 2 * reach + 1;
+    for (int dx = -reach; dx <= reach; ++dx)
+      for (int dy = -reach; dy <= reach; ++dy) {
+        const uint64_t first = key + dx * int64_t(g_.step_x()) + dy * int64_t(g_.step_y()) - reach;
         auto at = std::lower_bound(g_.cell_key.begin(), g_.cell_key.end(), first);
-        auto end = std::upper_bound(at, std::min(at + 5, g_.cell_key.end()), first + 4);
-        wide[5 * (dx + 2) + (dy + 2)] = {g_.cell_start[at - g_.cell_key.begin()], g_.cell_start[end - g_.cell_key.begin()]};
+        auto end = std::upper_bound(at, at + std::min<int64_t>(width, g_.cell_key.end() - at), first + width - 1);
+        if (at != end) out.push_back({g_.cell_start[at - g_.cell_key.begin()], g_.cell_start[end - g_.cell_key.begin()]});
       }
   }
 
@@ -312,13 +319,15 @@ class CellSearch {
     return Outcome::found;
   }
 
-  void search_point(uint32_t s, const Range* runs, Range* wide) {
+  // The 3x3x3 block, then wider ones (5, 9 and 17 cells a side) while the nearest
+  // may lie beyond; a point that far from the rest asks the k-d tree.
+  void search_point(uint32_t s, const Range* runs, std::vector<Range>& wide) {
     uint64_t top[kMaxWant];
     size_t got = 0;
     Outcome o = search(s, runs, 9, 1, top, got);
-    if (o == Outcome::beyond) {
-      gather_wide(s, wide);
-      o = search(s, wide, 25, 2, top, got);
+    for (int reach = 2; o == Outcome::beyond && reach <= kMaxReach; reach *= 2) {
+      gather(s, reach, wide);
+      o = search(s, wide.data(), wide.size(), reach, top, got);
     }
     const uint32_t i = g_.sorted[s];
     uint32_t* out = nn_.index.data() + size_t(i) * size_t(k_);
