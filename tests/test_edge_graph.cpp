@@ -12,9 +12,9 @@ using namespace ptz;
 
 namespace {
 
-// A wavy sheet on the integer grid, big enough for several threads' runs of cells
-// (the search splits only above 4096 cells per thread); the regular spacing makes
-// many neighbours tie, so the k-d tree fallback is asked from every thread too.
+// A wavy sheet on the integer grid, big enough to be split between threads (the
+// cell search splits above 4096 cells per thread, the row sort above 65536
+// points); its regular spacing makes many neighbours tie.
 std::vector<Vec3i> sheet(int nx, int ny) {
   std::vector<Vec3i> p;
   for (int i = 0; i < nx; ++i)
@@ -45,7 +45,7 @@ std::vector<Vec3i> patch_and_outliers() {
 }  // namespace
 
 TEST_CASE("edge graph: the same on one thread and on several", "[graph]") {
-  for (const std::vector<Vec3i>& pts : {sheet(260, 240), scattered(60000), patch_and_outliers()}) {
+  for (const std::vector<Vec3i>& pts : {sheet(300, 240), scattered(80000), patch_and_outliers()}) {
     const EdgeGraph one = build_edge_graph(pts, kNeighbours, 1);
     REQUIRE(one.adjacency.size() > pts.size());  // a real graph, not an empty one
     bool every_point_has_an_edge = true;

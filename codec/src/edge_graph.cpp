@@ -361,9 +361,25 @@ NearestNeighbours nearest_neighbours(const std::vector<Vec3i>& pts, int k, int t
   return nn;
 }
 
+// Runs job(first, last) over [0, n) split into up to `threads` contiguous runs, one
+// per thread (a single run below 65536 items, where threads cost more than they save).
+template <class Job>
+void parallel_runs(uint32_t n, int threads, const Job& job) {
+  const uint32_t runs = std::max(1u, std::min<uint32_t>(uint32_t(std::max(1, threads)), n / 65536 + 1));
+  std::vector<std::future<void>> helpers;
+  for (uint32_t t = 1; t < runs; ++t)
+    helpers.push_back(std::async(std::launch::async, [&job, t, runs, n] {
+      job(uint32_t(uint64_t(n) * t / runs), uint32_t(uint64_t(n) * (t + 1) / runs));
+    }));
+  job(0, uint32_t(uint64_t(n) / runs));
+  for (auto& h : helpers) h.get();  // rethrows a helper's bad_alloc
+}
+
+void sort_rows(const std::vector<Vec3i>& pts, EdgeGraph& g, uint32_t first, uint32_t last);
+
 // The undirected kNN graph in compressed rows, each edge once per end, each row
 // sorted by length (then index) so that a row's first entries are its shortest.
-void symmetric_rows(const std::vector<Vec3i>& pts, const NearestNeighbours& nn, EdgeGraph& g) {
+void symmetric_rows(const std::vector<Vec3i>& pts, const NearestNeighbours& nn, EdgeGraph& g, int threads) {
   const uint32_t n = uint32_t(pts.size());
   const size_t k = size_t(nn.k);
   // i -> j is kept at i always, and mirrored at j unless j lists i itself.
@@ -385,10 +401,15 @@ void symmetric_rows(const std::vector<Vec3i>& pts, const NearestNeighbours& nn, 
       g.adjacency[degree[i]++] = j;
       if (mirror[i * k + s]) g.adjacency[degree[j]++] = i;
     }
-  // Each row by (length, index), the lengths computed once per entry.
+  // Each row by (length, index), the lengths computed once per entry; rows are
+  // independent, so the threads take a run of them each.
+  parallel_runs(n, threads, [&](uint32_t first, uint32_t last) { sort_rows(pts, g, first, last); });
+}
+
+void sort_rows(const std::vector<Vec3i>& pts, EdgeGraph& g, uint32_t first, uint32_t last) {
   struct Entry { int64_t length; uint32_t w; };
   std::vector<Entry> row;
-  for (uint32_t v = 0; v < n; ++v) {
+  for (uint32_t v = first; v < last; ++v) {
     const uint32_t begin = g.offsets[v], end = g.offsets[v + 1];
     row.clear();
     for (uint32_t i = begin; i < end; ++i) row.push_back({norm2(pts[g.adjacency[i]] - pts[v]), g.adjacency[i]});
@@ -453,7 +474,7 @@ EdgeGraph build_edge_graph(const std::vector<Vec3i>& pts, int k, int threads) {
   EdgeGraph g;
   {
     NearestNeighbours nn = nearest_neighbours(pts, k, threads);
-    symmetric_rows(pts, nn, g);
+    symmetric_rows(pts, nn, g, threads);
   }
   DisjointSets sets(n);
   std::vector<int64_t> longest(n, 0);  // indexed by representative
