@@ -332,8 +332,8 @@ std::vector<Candidate> write_candidates(const UniquePoints& u, const Plan& plan,
     // One coder's pair at a time, so that at most three writers are alive.
     for (size_t first = 0; first < all.size(); first += 2) {
       std::vector<size_t> estimate(all.size());
+      for (size_t i : {first, first + 1}) writers[i] = std::make_unique<StreamWriter>(u, plan, bits, all[i]);
       in_parallel({first, first + 1}, opt.threads, [&](size_t i) {
-        writers[i] = std::make_unique<StreamWriter>(u, plan, bits, all[i]);
         writers[i]->write_until(half);
         const size_t at_half = writers[i]->bytes_so_far();
         writers[i]->write_until(prefix);
@@ -344,11 +344,13 @@ std::vector<Candidate> write_candidates(const UniquePoints& u, const Plan& plan,
       kept.push_back(keep);
     }
   }
-  in_parallel(kept, opt.threads, [&](size_t i) {
+  // Writers are made here, on the calling thread, so that their large arrays come
+  // from its heap: freed on a helper thread's heap they would not be reused, and the
+  // peak would grow (measured: 34 bytes per point on the Kinect frame).
+  for (size_t i : kept)
     if (!writers[i]) writers[i] = std::make_unique<StreamWriter>(u, plan, bits, all[i]);
-    writers[i]->finish();
-    writers[i].reset();
-  });
+  in_parallel(kept, opt.threads, [&](size_t i) { writers[i]->finish(); });
+  writers.clear();
   std::vector<Candidate> out;
   for (size_t i : kept) out.push_back(std::move(all[i]));
   return out;
