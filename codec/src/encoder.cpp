@@ -196,7 +196,7 @@ class StreamWriter {
     // What is the same for every child: the axial frame and a lone child's symbols.
     const CorrectionContext base{kBase, plan_.normal[v], plan_.edge[v], cls_[v]};
     const frame::AxisFrame f = radial_ ? m_->radial.escape().frame_of(base) : m_->axial.frame_of(base);
-    float first[kPredictors], then_end[kPredictors];  // summed in the same order as before: same floats
+    float first[kPredictors], then_end[kPredictors];  // added to the correction in this order
     for (Predictor p : {kForward, kLeft, kRight, kBase}) {
       first[p] = m_->symbols.cost(own, kListStart, p);
       then_end[p] = m_->symbols.cost(own, p, kTerminator);
