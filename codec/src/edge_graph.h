@@ -1,9 +1,9 @@
 // Steps 1 and 2 of the paper: the minimum spanning tree bound L and the graph of
 // edges no longer than L, over the unique quantised points.
 //
-// Each point keeps at most kNeighbours nearest others, as a k-d tree (nanoflann)
-// finds them; a grid of cells finds the same sets faster and asks the tree only
-// where its tie order or float rounding decides (see edge_graph.cpp).  This bounds
+// Each point keeps at most kNeighbours nearest others (by exact distance, equal
+// distances in the order of a grid of cells that finds them; a k-d tree, nanoflann,
+// answers for outliers far from every block of cells: see edge_graph.cpp).  This bounds
 // the graph at kNeighbours * N edges, so dense patches of a sparse scan cannot blow
 // it up, and it defines the parts of the spanning forest: the connected components
 // of this k-nearest-neighbour graph.
