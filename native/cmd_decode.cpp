@@ -1,29 +1,44 @@
 // ptz decode: .ptz to binary PLY (float coordinates when they are exact enough,
 // double otherwise), and optionally the raw grid coordinates for bit-exact checks.
+// One file, or a batch spread over the cores: a bad file is reported and skipped,
+// and the exit status says that something failed.
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cstdio>
+#include <mutex>
+#include <thread>
 
 #include "commands.h"
 #include "files.h"
 #include "io/io.h"
 
 namespace ptz::cli {
+namespace {
 
-int run_decode(const DecodeArgs& a) {
-  std::string output = a.output;
-  if (output.empty() && a.raw_grid.empty()) {
-    if (a.input == "-") { std::fprintf(stderr, "ptz: decoding standard input needs -o\n"); return kUsage; }
-    output = replace_extension(a.input, ".ply");
-  }
-  for (const std::string& o : {output, a.raw_grid})
+struct Job {
+  std::string input, output, raw_grid;
+  int exit = kOk;
+  std::string error, line;  // the failure, or the line that reports success
+};
+
+std::string output_for(const DecodeArgs& a, const std::string& in) {
+  if (!a.output.empty()) return a.output;
+  if (!a.directory.empty()) return a.directory + "/" + stem(in) + ".ply";
+  if (!a.raw_grid.empty()) return "";  // only the raw grid was asked for
+  return replace_extension(in, ".ply");
+}
+
+void decode_one(const DecodeArgs& a, Job& job) {
+  for (const std::string& o : {job.output, job.raw_grid})
     if (!o.empty() && o != "-" && file_exists(o) && !a.force) {
-      std::fprintf(stderr, "ptz: %s: already exists (use -f to overwrite)\n", o.c_str());
-      return kIoError;
+      job.exit = kIoError;
+      job.error = o + ": already exists (use -f to overwrite)";
+      return;
     }
   std::vector<uint8_t> bytes;
   std::string err;
-  if (!read_file(a.input, bytes, err)) { std::fprintf(stderr, "ptz: %s\n", err.c_str()); return kIoError; }
+  if (!read_file(job.input, bytes, err)) { job.exit = kIoError; job.error = err; return; }
   // With --runs N the file is decoded N times in this process and the median time
   // reported, so one-off set-up (page faults, the radial shells) does not count.
   Cloud cloud;
@@ -34,18 +49,18 @@ int run_decode(const DecodeArgs& a) {
     auto t0 = std::chrono::steady_clock::now();
     Status s = decode(bytes.data(), bytes.size(), cloud, limits);
     times.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
-    if (!s.ok()) { std::fprintf(stderr, "ptz: %s: %s\n", a.input.c_str(), s.message.c_str()); return kBadInput; }
+    if (!s.ok()) { job.exit = kBadInput; job.error = job.input + ": " + s.message; return; }
   }
   std::sort(times.begin(), times.end());
   const double ms = times[(times.size() - 1) / 2];  // lower middle: from two runs on, not the cold first one
 
-  if (!a.raw_grid.empty()) {
+  if (!job.raw_grid.empty()) {
     std::vector<uint8_t> raw(cloud.q.size() * 4);
     for (size_t i = 0; i < cloud.q.size(); ++i)
       for (int b = 0; b < 4; ++b) raw[4 * i + b] = uint8_t(cloud.q[i] >> (8 * b));
-    if (!write_file_atomic(a.raw_grid, raw, err)) { std::fprintf(stderr, "ptz: %s\n", err.c_str()); return kIoError; }
+    if (!write_file_atomic(job.raw_grid, raw, err)) { job.exit = kIoError; job.error = err; return; }
   }
-  if (!output.empty()) {
+  if (!job.output.empty()) {
     std::vector<double> xyz(cloud.q.size());
     dequantize(cloud, xyz.data());
     // Float is enough when every point stays within a quarter step: it then
@@ -53,12 +68,62 @@ int run_decode(const DecodeArgs& a) {
     const double tolerance = cloud.header.step / 4;
     std::vector<uint8_t> ply;
     io::write_ply_to_memory(xyz.data(), cloud.size(), tolerance, ply);
-    if (!write_file_atomic(output, ply, err)) { std::fprintf(stderr, "ptz: %s\n", err.c_str()); return kIoError; }
+    if (!write_file_atomic(job.output, ply, err)) { job.exit = kIoError; job.error = err; return; }
   }
-  if (!a.say.quiet && output != "-")
-    std::fprintf(stderr, "%s: %zu points in %.1f ms (%.1f M points/s)%s%s\n", a.input.c_str(), cloud.size(), ms,
-                 cloud.size() / ms / 1000.0, output.empty() ? "" : " -> ", output.c_str());
-  return kOk;
+  char buf[512];
+  std::snprintf(buf, sizeof buf, "%s: %zu points in %.1f ms (%.1f M points/s)%s%s", job.input.c_str(), cloud.size(),
+                ms, cloud.size() / ms / 1000.0, job.output.empty() ? "" : " -> ", job.output.c_str());
+  job.line = buf;
+}
+
+}  // namespace
+
+int run_decode(const DecodeArgs& a) {
+  const bool batch = a.inputs.size() > 1;
+  if (batch && (!a.output.empty() || !a.raw_grid.empty())) {
+    std::fprintf(stderr, "ptz: -o and --raw-grid take one input; use -d DIR for several\n");
+    return kUsage;
+  }
+  if (!a.directory.empty() && !is_directory(a.directory)) {
+    std::fprintf(stderr, "ptz: %s: not a directory\n", a.directory.c_str());
+    return kIoError;
+  }
+  std::vector<Job> jobs(a.inputs.size());
+  for (size_t i = 0; i < jobs.size(); ++i) {
+    if (a.inputs[i] == "-" && a.output.empty() && a.raw_grid.empty()) {
+      std::fprintf(stderr, "ptz: decoding standard input needs -o\n");
+      return kUsage;
+    }
+    jobs[i].input = a.inputs[i];
+    jobs[i].output = output_for(a, a.inputs[i]);
+    jobs[i].raw_grid = a.raw_grid;
+  }
+  // Timings (--runs) are only meaningful one file at a time.
+  unsigned threads = a.threads > 0 ? unsigned(a.threads) : std::max(1u, std::thread::hardware_concurrency());
+  if (a.runs > 1) threads = 1;
+  threads = std::min<unsigned>(threads, unsigned(jobs.size()));
+
+  std::mutex print;
+  std::atomic<size_t> next{0};
+  auto worker = [&] {
+    for (size_t i; (i = next++) < jobs.size();) {
+      decode_one(a, jobs[i]);
+      std::lock_guard<std::mutex> lock(print);
+      const Job& j = jobs[i];
+      if (j.exit != kOk) std::fprintf(stderr, "ptz: %s\n", j.error.c_str());
+      else if (!a.say.quiet && j.output != "-") std::fprintf(stderr, "%s\n", j.line.c_str());
+    }
+  };
+  std::vector<std::thread> pool;
+  for (unsigned t = 1; t < threads; ++t) pool.emplace_back(worker);
+  worker();
+  for (auto& t : pool) t.join();
+
+  int exit = kOk;
+  size_t failed = 0;
+  for (const Job& j : jobs) { exit = std::max(exit, j.exit); failed += j.exit != kOk; }
+  if (failed && batch) std::fprintf(stderr, "ptz: %zu of %zu files failed\n", failed, jobs.size());
+  return exit;
 }
 
 }  // namespace ptz::cli

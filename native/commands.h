@@ -23,7 +23,9 @@ struct EncodeArgs {
 int run_encode(const EncodeArgs& a);
 
 struct DecodeArgs {
-  std::string input, output, raw_grid;
+  std::vector<std::string> inputs;
+  std::string output, directory, raw_grid;
+  int threads = 0;  // files decoded in parallel; 0: one per core
   bool force = false;
   uint64_t max_points = DecodeLimits{}.max_points;
   int runs = 1;

@@ -49,10 +49,14 @@ int main(int argc, char** argv) {
   add_verbosity(e, enc.say, true);
 
   DecodeArgs dec;
-  CLI::App* d = app.add_subcommand("decode", "Decode a .ptz file to binary PLY");
-  d->add_option("input", dec.input, "Input .ptz ('-' for standard input)")->required();
-  d->add_option("-o,--output", dec.output, "Output .ply ('-' for standard output)");
-  d->add_option("--raw-grid", dec.raw_grid, "Also write the grid coordinates as little-endian uint32 x,y,z");
+  CLI::App* d = app.add_subcommand("decode", "Decode .ptz files to binary PLY");
+  d->add_option("inputs", dec.inputs, "Input .ptz files ('-' for standard input)")->required();
+  auto* dec_out = d->add_option("-o,--output", dec.output, "Output .ply (one input only; '-' for standard output)");
+  d->add_option("-d,--directory", dec.directory, "Output folder (one NAME.ply per input)")->excludes(dec_out);
+  d->add_option("--raw-grid", dec.raw_grid,
+                "Also write the grid coordinates as little-endian uint32 x,y,z (one input only)");
+  d->add_option("-j,--threads", dec.threads, "Files decoded in parallel (default: one per core)")
+      ->check(CLI::Range(0, 256));
   d->add_option("--max-points", dec.max_points, "Refuse files with more points than this");
   d->add_option("--runs", dec.runs, "Decode this many times and report the median time")->check(CLI::Range(1, 1000));
   d->add_flag("-f,--force", dec.force, "Overwrite existing outputs");

@@ -164,6 +164,30 @@ TEST_CASE("cli: a batch reports and skips a bad file and says so in its exit sta
   CHECK_FALSE(exists(out + "/bad.ptz"));
 }
 
+TEST_CASE("cli: a decode batch goes to a folder, reports and skips a bad file", "[cli]") {
+  TempDir t;
+  std::string a = t.file("a.xyz", grid_xyz(12)), b = t.file("b.xyz", grid_xyz(9));
+  REQUIRE(ptz("encode " + quote(a) + " " + quote(b) + " -d " + quote(t.path)).exit == 0);
+  std::string bad = t.file("bad.ptz", slurp(t.at("a.ptz")).substr(0, 30));
+  std::string out = t.path + "/out";
+  mkdir(out.c_str(), 0755);
+  Run r = ptz("decode -j 2 " + quote(t.at("a.ptz")) + " " + quote(bad) + " " + quote(t.at("b.ptz")) + " -d " + quote(out));
+  CHECK(r.exit == 2);
+  CHECK(r.err.find("bad.ptz") != std::string::npos);
+  CHECK(r.err.find("1 of 3 files failed") != std::string::npos);
+  CHECK(slurp(out + "/a.ply").rfind("ply\n", 0) == 0);
+  CHECK(r.err.find("144 points") != std::string::npos);  // a: 12 x 12
+  CHECK(r.err.find("81 points") != std::string::npos);   // b: 9 x 9
+  CHECK(exists(out + "/b.ply"));
+  CHECK_FALSE(exists(out + "/bad.ply"));
+  // One output name for several inputs is a usage error; a missing folder an I/O one.
+  const std::string two = quote(t.at("a.ptz")) + " " + quote(t.at("b.ptz"));
+  CHECK(ptz("decode " + two + " -o " + quote(t.at("x.ply"))).exit == 1);
+  CHECK(ptz("decode " + two + " --raw-grid " + quote(t.at("x.raw"))).exit == 1);
+  CHECK(ptz("decode " + two + " -d " + quote(t.at("no-such-dir"))).exit == 3);
+  CHECK_FALSE(exists(t.at("x.ply")));
+}
+
 TEST_CASE("cli: outputs are never clobbered without -f, nor left half-written", "[cli]") {
   TempDir t;
   std::string in = t.file("g.xyz", grid_xyz(10));
