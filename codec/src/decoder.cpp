@@ -90,7 +90,9 @@ class ChunkDecoder {
 
   // Reads one child list; every symbol promises a vertex, so the list is bounded
   // by the vertices still to come.
-  bool read_children(uint8_t own) {
+  // Inlined into both call sites (GCC kept it a call): 1.8% fewer decoder
+  // instructions on igea (callgrind).
+  __attribute__((always_inline)) bool read_children(uint8_t own) {
     uint8_t prev = kListStart;
     for (;;) {
       uint8_t s = m_.symbols.decode(tree_, own, prev);
