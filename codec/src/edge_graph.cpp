@@ -209,6 +209,7 @@ class CellSearch {
 
   static constexpr size_t kMaxWant = CellSearchLimit::kMaxWant;
   static constexpr int kMaxReach = 8;
+  static constexpr size_t kMaxScanned = 4096;
 
  private:
   struct Range { uint32_t begin, end; };
@@ -320,13 +321,18 @@ class CellSearch {
   }
 
   // The 3x3x3 block, then wider ones (5, 9 and 17 cells a side) while the nearest
-  // may lie beyond; a point that far from the rest asks the k-d tree.
+  // may lie beyond; a point that far from the rest asks the k-d tree, and so does
+  // one whose 9- or 17-cell block is crowded (a lone point beside a dense cluster),
+  // so that no point scans more than kMaxScanned others there.
   void search_point(uint32_t s, const Range* runs, std::vector<Range>& wide) {
     uint64_t top[kMaxWant];
     size_t got = 0;
     Outcome o = search(s, runs, 9, 1, top, got);
     for (int reach = 2; o == Outcome::beyond && reach <= kMaxReach; reach *= 2) {
       gather(s, reach, wide);
+      size_t points = 0;
+      for (const Range& r : wide) points += r.end - r.begin;
+      if (reach > 2 && points > kMaxScanned) break;
       o = search(s, wide.data(), wide.size(), reach, top, got);
     }
     const uint32_t i = g_.sorted[s];
