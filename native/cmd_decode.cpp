@@ -99,6 +99,12 @@ int run_decode(const DecodeArgs& a) {
     jobs[i].raw_grid = a.raw_grid;
   }
   // Timings (--runs) are only meaningful one file at a time.
+  std::vector<std::string> outputs;
+  for (const Job& j : jobs) outputs.push_back(j.output);
+  if (const std::string twice = shared_output(outputs); !twice.empty()) {
+    std::fprintf(stderr, "ptz: two inputs would both write %s; give them different names or folders\n", twice.c_str());
+    return kUsage;
+  }
   unsigned threads = a.threads > 0 ? unsigned(a.threads) : std::max(1u, std::thread::hardware_concurrency());
   if (a.runs > 1) threads = 1;
   threads = std::min<unsigned>(threads, unsigned(jobs.size()));

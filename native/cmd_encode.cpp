@@ -140,6 +140,12 @@ int run_encode(const EncodeArgs& a) {
     }
     jobs[i].output = output_for(a, a.inputs[i]);
   }
+  std::vector<std::string> outputs;
+  for (const Job& j : jobs) outputs.push_back(j.output);
+  if (const std::string twice = shared_output(outputs); !twice.empty()) {
+    std::fprintf(stderr, "ptz: two inputs would both write %s; give them different names or folders\n", twice.c_str());
+    return kUsage;
+  }
   unsigned threads = a.threads > 0 ? unsigned(a.threads) : std::max(1u, std::thread::hardware_concurrency());
   threads = std::min<unsigned>(threads, unsigned(jobs.size()));
   // Jobs running side by side share 80% of the machine's memory; a cloud that

@@ -1,5 +1,6 @@
 #include "files.h"
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -82,6 +83,15 @@ std::string human_bytes(uint64_t b) {
   else if (b < (1u << 20)) std::snprintf(buf, sizeof buf, "%.1f KB", b / 1024.0);
   else std::snprintf(buf, sizeof buf, "%.2f MB", b / 1048576.0);
   return buf;
+}
+
+std::string shared_output(const std::vector<std::string>& outputs) {
+  std::vector<std::string> sorted;
+  for (const std::string& o : outputs)
+    if (!o.empty()) sorted.push_back(o);
+  std::sort(sorted.begin(), sorted.end());
+  auto same = std::adjacent_find(sorted.begin(), sorted.end());
+  return same == sorted.end() ? std::string() : *same;
 }
 
 }  // namespace ptz::cli

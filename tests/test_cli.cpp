@@ -188,6 +188,24 @@ TEST_CASE("cli: a decode batch goes to a folder, reports and skips a bad file", 
   CHECK_FALSE(exists(t.at("x.ply")));
 }
 
+TEST_CASE("cli: a batch whose inputs would write one output fails before writing anything", "[cli]") {
+  TempDir t;
+  mkdir((t.path + "/a").c_str(), 0755);
+  mkdir((t.path + "/b").c_str(), 0755);
+  mkdir((t.path + "/out").c_str(), 0755);
+  std::string a = t.file("a/g.xyz", grid_xyz(12)), b = t.file("b/g.xyz", grid_xyz(9));
+  Run e = ptz("encode " + quote(a) + " " + quote(b) + " -d " + quote(t.at("out")));
+  CHECK(e.exit == 1);
+  CHECK(e.err.find("out/g.ptz") != std::string::npos);
+  CHECK_FALSE(exists(t.at("out/g.ptz")));
+  REQUIRE(ptz("encode " + quote(a) + " " + quote(b)).exit == 0);  // beside each input: two names
+  Run d = ptz("decode " + quote(t.at("a/g.ptz")) + " " + quote(t.at("b/g.ptz")) + " -d " + quote(t.at("out")));
+  CHECK(d.exit == 1);
+  CHECK(d.err.find("out/g.ply") != std::string::npos);
+  CHECK_FALSE(exists(t.at("out/g.ply")));
+  CHECK(ptz("decode " + quote(t.at("a/g.ptz")) + " " + quote(t.at("a/g.ptz")) + " -d " + quote(t.at("out"))).exit == 1);
+}
+
 TEST_CASE("cli: outputs are never clobbered without -f, nor left half-written", "[cli]") {
   TempDir t;
   std::string in = t.file("g.xyz", grid_xyz(10));
