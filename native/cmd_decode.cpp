@@ -3,12 +3,10 @@
 // One file, or a batch spread over the cores: a bad file is reported and skipped,
 // and the exit status says that something failed.
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <cstdio>
-#include <mutex>
-#include <thread>
 
+#include "batch.h"
 #include "commands.h"
 #include "files.h"
 #include "io/io.h"
@@ -79,14 +77,9 @@ void decode_one(const DecodeArgs& a, Job& job) {
 }  // namespace
 
 int run_decode(const DecodeArgs& a) {
-  const bool batch = a.inputs.size() > 1;
-  if (batch && (!a.output.empty() || !a.raw_grid.empty())) {
+  if (a.inputs.size() > 1 && (!a.output.empty() || !a.raw_grid.empty())) {
     std::fprintf(stderr, "ptz: -o and --raw-grid take one input; use -d DIR for several\n");
     return kUsage;
-  }
-  if (!a.directory.empty() && !is_directory(a.directory)) {
-    std::fprintf(stderr, "ptz: %s: not a directory\n", a.directory.c_str());
-    return kIoError;
   }
   std::vector<Job> jobs(a.inputs.size());
   for (size_t i = 0; i < jobs.size(); ++i) {
@@ -98,38 +91,19 @@ int run_decode(const DecodeArgs& a) {
     jobs[i].output = output_for(a, a.inputs[i]);
     jobs[i].raw_grid = a.raw_grid;
   }
-  // Timings (--runs) are only meaningful one file at a time.
   std::vector<std::string> outputs;
   for (const Job& j : jobs) outputs.push_back(j.output);
-  if (const std::string twice = shared_output(outputs); !twice.empty()) {
-    std::fprintf(stderr, "ptz: two inputs would both write %s; give them different names or folders\n", twice.c_str());
-    return kUsage;
-  }
-  unsigned threads = a.threads > 0 ? unsigned(a.threads) : std::max(1u, std::thread::hardware_concurrency());
-  if (a.runs > 1) threads = 1;
-  threads = std::min<unsigned>(threads, unsigned(jobs.size()));
-
-  std::mutex print;
-  std::atomic<size_t> next{0};
-  auto worker = [&] {
-    for (size_t i; (i = next++) < jobs.size();) {
-      decode_one(a, jobs[i]);
-      std::lock_guard<std::mutex> lock(print);
-      const Job& j = jobs[i];
-      if (j.exit != kOk) std::fprintf(stderr, "ptz: %s\n", j.error.c_str());
-      else if (!a.say.quiet && j.output != "-") std::fprintf(stderr, "%s\n", j.line.c_str());
-    }
-  };
-  std::vector<std::thread> pool;
-  for (unsigned t = 1; t < threads; ++t) pool.emplace_back(worker);
-  worker();
-  for (auto& t : pool) t.join();
-
-  int exit = kOk;
-  size_t failed = 0;
-  for (const Job& j : jobs) { exit = std::max(exit, j.exit); failed += j.exit != kOk; }
-  if (failed && batch) std::fprintf(stderr, "ptz: %zu of %zu files failed\n", failed, jobs.size());
-  return exit;
+  if (int bad = check_batch(a.directory, outputs); bad != kOk) return bad;
+  // Timings (--runs) are only meaningful one file at a time.
+  const unsigned threads = a.runs > 1 ? 1 : batch_threads(a.threads, jobs.size());
+  run_batch(jobs.size(), threads, [&](size_t i) { decode_one(a, jobs[i]); }, [&](size_t i) {
+    const Job& j = jobs[i];
+    if (j.exit != kOk) std::fprintf(stderr, "ptz: %s\n", j.error.c_str());
+    else if (!a.say.quiet && j.output != "-") std::fprintf(stderr, "%s\n", j.line.c_str());
+  });
+  std::vector<int> exits;
+  for (const Job& j : jobs) exits.push_back(j.exit);
+  return batch_status(exits);
 }
 
 }  // namespace ptz::cli

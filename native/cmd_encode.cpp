@@ -3,12 +3,11 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <cstdio>
-#include <mutex>
 #include <thread>
 
+#include "batch.h"
 #include "commands.h"
 #include "files.h"
 #include "io/io.h"
@@ -127,10 +126,6 @@ int run_encode(const EncodeArgs& a) {
     std::fprintf(stderr, "ptz: -o takes one input; use -d DIR for several\n");
     return kUsage;
   }
-  if (!a.directory.empty() && !is_directory(a.directory)) {
-    std::fprintf(stderr, "ptz: %s: not a directory\n", a.directory.c_str());
-    return kIoError;
-  }
   std::vector<Job> jobs(a.inputs.size());
   for (size_t i = 0; i < jobs.size(); ++i) {
     jobs[i].input = a.inputs[i];
@@ -142,12 +137,8 @@ int run_encode(const EncodeArgs& a) {
   }
   std::vector<std::string> outputs;
   for (const Job& j : jobs) outputs.push_back(j.output);
-  if (const std::string twice = shared_output(outputs); !twice.empty()) {
-    std::fprintf(stderr, "ptz: two inputs would both write %s; give them different names or folders\n", twice.c_str());
-    return kUsage;
-  }
-  unsigned threads = a.threads > 0 ? unsigned(a.threads) : std::max(1u, std::thread::hardware_concurrency());
-  threads = std::min<unsigned>(threads, unsigned(jobs.size()));
+  if (int bad = check_batch(a.directory, outputs); bad != kOk) return bad;
+  const unsigned threads = batch_threads(a.threads, jobs.size());
   // Jobs running side by side share 80% of the machine's memory; a cloud that
   // cannot fit fails up front with a clear message instead of thrashing.
   // Cores left over by the file-level jobs go to each file's candidate encodings.
@@ -159,34 +150,22 @@ int run_encode(const EncodeArgs& a) {
   const bool progress = terminal && jobs.size() > 1;  // "[3/120] encoding..." between files
   const bool stages = terminal && jobs.size() == 1;   // "name: encoding..." within one file
 
-  std::mutex print;
-  std::atomic<size_t> next{0};
   size_t finished = 0;
-  auto worker = [&] {
-    for (size_t i; (i = next++) < jobs.size();) {
-      encode_one(a, memory_per_job, candidate_threads, stages, jobs[i]);
-      std::lock_guard<std::mutex> lock(print);
-      ++finished;
-      const Job& j = jobs[i];
-      if (progress || stages) std::fprintf(stderr, "\r\033[K");
-      if (!j.warning.empty() && !a.say.quiet) std::fprintf(stderr, "ptz: warning: %s\n", j.warning.c_str());
-      if (j.exit != kOk) std::fprintf(stderr, "ptz: %s\n", j.error.c_str());
-      else if (!a.say.quiet && !a.say.json) {
-        std::fprintf(stderr, "%s\n", summary(j).c_str());
-        if (a.say.verbose) std::fprintf(stderr, "%s\n", details(j).c_str());
-      }
-      if (progress && finished < jobs.size())
-        std::fprintf(stderr, "[%zu/%zu] encoding...", finished, jobs.size());
+  auto report = [&](size_t i) {
+    ++finished;
+    const Job& j = jobs[i];
+    if (progress || stages) std::fprintf(stderr, "\r\033[K");
+    if (!j.warning.empty() && !a.say.quiet) std::fprintf(stderr, "ptz: warning: %s\n", j.warning.c_str());
+    if (j.exit != kOk) std::fprintf(stderr, "ptz: %s\n", j.error.c_str());
+    else if (!a.say.quiet && !a.say.json) {
+      std::fprintf(stderr, "%s\n", summary(j).c_str());
+      if (a.say.verbose) std::fprintf(stderr, "%s\n", details(j).c_str());
     }
+    if (progress && finished < jobs.size()) std::fprintf(stderr, "[%zu/%zu] encoding...", finished, jobs.size());
   };
-  std::vector<std::thread> pool;
-  for (unsigned t = 1; t < threads; ++t) pool.emplace_back(worker);
-  worker();
-  for (auto& t : pool) t.join();
+  run_batch(jobs.size(), threads, [&](size_t i) { encode_one(a, memory_per_job, candidate_threads, stages, jobs[i]); },
+            report);
 
-  int exit = kOk;
-  size_t failed = 0;
-  for (const Job& j : jobs) { exit = std::max(exit, j.exit); failed += j.exit != kOk; }
   if (a.say.json) {
     Json js;
     js.begin_array();
@@ -194,9 +173,9 @@ int run_encode(const EncodeArgs& a) {
     js.end_array();
     std::printf("%s\n", js.str().c_str());
   }
-  if (failed && jobs.size() > 1)
-    std::fprintf(stderr, "ptz: %zu of %zu files failed\n", failed, jobs.size());
-  return exit;
+  std::vector<int> exits;
+  for (const Job& j : jobs) exits.push_back(j.exit);
+  return batch_status(exits);
 }
 
 }  // namespace ptz::cli

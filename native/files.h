@@ -24,8 +24,4 @@ std::string stem(const std::string& path);            // "a/b/bunny.obj" -> "bun
 std::string replace_extension(const std::string& path, const std::string& ext);
 std::string human_bytes(uint64_t bytes);              // "52.1 KB"
 
-// The first path that two of a batch's outputs share ("" if none, empty paths
-// ignored): two inputs of one name sent to one folder would overwrite each other.
-std::string shared_output(const std::vector<std::string>& outputs);
-
 }  // namespace ptz::cli

@@ -47,7 +47,7 @@ struct CorrectionContext {
 constexpr int kMagnitudeClasses = 6;
 // 0, 1, 2-3, 4-7, 8-15, 16+: the bit length of the L1 size, capped.
 inline uint8_t magnitude_class(uint64_t l1) {
-  const int k = l1 ? 64 - __builtin_clzll(l1) : 0;  // bit length
+  const int k = bit_length(l1);
   return uint8_t(k < kMagnitudeClasses - 1 ? k : kMagnitudeClasses - 1);
 }
 inline uint8_t magnitude_class(Vec3i c) {

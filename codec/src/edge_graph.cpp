@@ -2,12 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
-#include <future>
 #include <memory>
 #include <mutex>
 #include <numeric>
 
 #include <nanoflann.hpp>
+
+#include "parallel.h"
 
 namespace ptz {
 namespace {
@@ -112,12 +113,6 @@ struct CellGrid {
   uint64_t step_y() const { return uint64_t(1) << field; }
 };
 
-int bit_length(uint64_t v) {
-  int b = 0;
-  while (v >> b) ++b;
-  return b;
-}
-
 // LSD radix sort of the points by cell key (11-bit digits; stable, so each cell
 // keeps its points in index order).
 void bucket(const std::vector<Vec3i>& pts, int shift, CellGrid& g) {
@@ -196,15 +191,7 @@ class CellSearch {
   // and writes only its own points' rows, so the result does not depend on the
   // split.
   void run(int threads) {
-    const size_t cells = g_.cell_key.size();
-    const size_t workers = std::max<size_t>(1, std::min<size_t>(size_t(threads), cells / 4096 + 1));
-    std::vector<std::future<void>> helpers;
-    for (size_t t = 1; t < workers; ++t)
-      helpers.push_back(std::async(std::launch::async, [this, t, workers, cells] {
-        Worker(*this).run(cells * t / workers, cells * (t + 1) / workers);
-      }));
-    Worker(*this).run(0, cells / workers);
-    for (auto& h : helpers) h.get();  // rethrows a helper's bad_alloc
+    parallel_runs(g_.cell_key.size(), threads, 4096, [this](size_t first, size_t last) { Worker(*this).run(first, last); });
   }
 
   static constexpr size_t kMaxWant = CellSearchLimit::kMaxWant;
@@ -367,20 +354,6 @@ NearestNeighbours nearest_neighbours(const std::vector<Vec3i>& pts, int k, int t
   return nn;
 }
 
-// Runs job(first, last) over [0, n) split into up to `threads` contiguous runs, one
-// per thread (a single run below 65536 items, where threads cost more than they save).
-template <class Job>
-void parallel_runs(uint32_t n, int threads, const Job& job) {
-  const uint32_t runs = std::max(1u, std::min<uint32_t>(uint32_t(std::max(1, threads)), n / 65536 + 1));
-  std::vector<std::future<void>> helpers;
-  for (uint32_t t = 1; t < runs; ++t)
-    helpers.push_back(std::async(std::launch::async, [&job, t, runs, n] {
-      job(uint32_t(uint64_t(n) * t / runs), uint32_t(uint64_t(n) * (t + 1) / runs));
-    }));
-  job(0, uint32_t(uint64_t(n) / runs));
-  for (auto& h : helpers) h.get();  // rethrows a helper's bad_alloc
-}
-
 void sort_rows(const std::vector<Vec3i>& pts, EdgeGraph& g, uint32_t first, uint32_t last);
 
 // The undirected kNN graph in compressed rows, each edge once per end, each row
@@ -409,7 +382,7 @@ void symmetric_rows(const std::vector<Vec3i>& pts, const NearestNeighbours& nn, 
     }
   // Each row by (length, index), the lengths computed once per entry; rows are
   // independent, so the threads take a run of them each.
-  parallel_runs(n, threads, [&](uint32_t first, uint32_t last) { sort_rows(pts, g, first, last); });
+  parallel_runs(n, threads, 65536, [&](size_t first, size_t last) { sort_rows(pts, g, uint32_t(first), uint32_t(last)); });
 }
 
 void sort_rows(const std::vector<Vec3i>& pts, EdgeGraph& g, uint32_t first, uint32_t last) {

@@ -3,8 +3,6 @@
 //   -> spanning forest (spanning_tree) -> predictors, normals, corrections
 //   -> B/L/R/F/T, geometry and duplicate streams -> container.
 #include <algorithm>
-#include <atomic>
-#include <future>
 #include <cmath>
 #include <cstdint>
 #include <memory>
@@ -14,6 +12,7 @@
 #include "container.h"
 #include "edge_graph.h"
 #include "normals.h"
+#include "parallel.h"
 #include "predictors.h"
 #include "ptz/ptz.h"
 #include "quantize.h"
@@ -134,10 +133,10 @@ class StreamWriter {
       const uint32_t v = stack_.back();
       stack_.pop_back();
       const uint8_t own = plan_.is_root[v] ? kRootContext : predictor_[v];
-      write_position(geom_, v);
-      if (has_dups_) write_duplicates(dup_, v);
+      write_position(v);
+      if (has_dups_) write_duplicates(v);
       choose_predictors(v, own);
-      write_list(tree_, own);
+      write_list(own);
       for (size_t i = kids_.size(); i-- > 0;) stack_.push_back(kids_[i]);
       ++written_;
     }
@@ -164,24 +163,24 @@ class StreamWriter {
 
   // A root's position (the first directly, the others from the previous root), or
   // the vertex's correction in its parent's context.
-  void write_position(RangeEncoder& geom, uint32_t v) {
+  void write_position(uint32_t v) {
     if (plan_.is_root[v]) {
       const Vec3i p = u_.points[v];
-      if (first_root_) encode_root(geom, p, bits_);
-      else for (int a = 0; a < 3; ++a) m_->root_delta[a].encode(geom, (&p.x)[a] - (&prev_root_.x)[a]);
+      if (first_root_) encode_root(geom_, p, bits_);
+      else for (int a = 0; a < 3; ++a) m_->root_delta[a].encode(geom_, (&p.x)[a] - (&prev_root_.x)[a]);
       first_root_ = false;
       prev_root_ = p;
       return;
     }
     const uint32_t up = plan_.parent[v];
     const CorrectionContext ctx{Predictor(predictor_[v]), plan_.normal[up], plan_.edge[up], cls_[up]};
-    if (radial_) m_->radial.encode(geom, ctx, correction_[v]);
-    else m_->axial.encode(geom, ctx, correction_[v]);
+    if (radial_) m_->radial.encode(geom_, ctx, correction_[v]);
+    else m_->axial.encode(geom_, ctx, correction_[v]);
     cls_[v] = magnitude_class(correction_[v]);
   }
 
-  void write_duplicates(RangeEncoder& dup, uint32_t v) {
-    m_->duplicates[ChunkModels::duplicate_context(prev_extra_)].encode(dup, u_.extra[v]);
+  void write_duplicates(uint32_t v) {
+    m_->duplicates[ChunkModels::duplicate_context(prev_extra_)].encode(dup_, u_.extra[v]);
     prev_extra_ = u_.extra[v];
   }
 
@@ -252,7 +251,7 @@ class StreamWriter {
   }
 
   // The list in canonical order B, L, R, F (stable), then T.
-  void write_list(RangeEncoder& tree, uint8_t own) {
+  void write_list(uint8_t own) {
     // A stable insertion sort: lists are short, and std::stable_sort takes and frees
     // a buffer for each (5% of the encoder's instructions on igea went to that).
     for (size_t i = 1; i < kids_.size(); ++i) {
@@ -263,10 +262,10 @@ class StreamWriter {
     }
     uint8_t prev = kListStart;
     for (uint32_t w : kids_) {
-      m_->symbols.encode(tree, own, prev, predictor_[w]);
+      m_->symbols.encode(tree_, own, prev, predictor_[w]);
       prev = predictor_[w];
     }
-    m_->symbols.encode(tree, own, prev, kTerminator);
+    m_->symbols.encode(tree_, own, prev, kTerminator);
   }
 
   const UniquePoints& u_;
@@ -286,21 +285,6 @@ class StreamWriter {
   std::vector<uint32_t> stack_;  // the walk: vertices still to write
   size_t next_root_ = 0, written_ = 0;
 };
-
-// Runs job(i) for every i in `which` on up to `threads` threads (the jobs share only
-// read-only data and the thread-safe shell table).
-template <class Job>
-void in_parallel(const std::vector<size_t>& which, int threads, const Job& job) {
-  const size_t workers = std::min<size_t>(which.size(), size_t(std::max(1, threads)));
-  std::atomic<size_t> next{0};
-  auto work = [&] {
-    for (size_t i; (i = next++) < which.size();) job(which[i]);
-  };
-  std::vector<std::future<void>> helpers;
-  for (size_t t = 1; t < workers; ++t) helpers.push_back(std::async(std::launch::async, work));
-  work();
-  for (auto& h : helpers) h.get();  // rethrows a helper's bad_alloc
-}
 
 // A large cloud settles its context set early: each coder writes both sets for the
 // first eighth of the walk, keeps the one whose size, extrapolated from the second
@@ -333,7 +317,7 @@ std::vector<Candidate> write_candidates(const UniquePoints& u, const Plan& plan,
     for (size_t first = 0; first < all.size(); first += 2) {
       std::vector<size_t> estimate(all.size());
       for (size_t i : {first, first + 1}) writers[i] = std::make_unique<StreamWriter>(u, plan, bits, all[i]);
-      in_parallel({first, first + 1}, opt.threads, [&](size_t i) {
+      parallel_for_each({first, first + 1}, opt.threads, [&](size_t i) {
         writers[i]->write_until(half);
         const size_t at_half = writers[i]->bytes_so_far();
         writers[i]->write_until(prefix);
@@ -349,7 +333,7 @@ std::vector<Candidate> write_candidates(const UniquePoints& u, const Plan& plan,
   // peak would grow (measured: 34 bytes per point on the Kinect frame).
   for (size_t i : kept)
     if (!writers[i]) writers[i] = std::make_unique<StreamWriter>(u, plan, bits, all[i]);
-  in_parallel(kept, opt.threads, [&](size_t i) { writers[i]->finish(); });
+  parallel_for_each(kept, opt.threads, [&](size_t i) { writers[i]->finish(); });
   writers.clear();
   std::vector<Candidate> out;
   for (size_t i : kept) out.push_back(std::move(all[i]));

@@ -16,4 +16,7 @@ inline bool is_zero(Vec3i a) { return a.x == 0 && a.y == 0 && a.z == 0; }
 inline int64_t dot(Vec3i a, Vec3i b) { return int64_t(a.x) * b.x + int64_t(a.y) * b.y + int64_t(a.z) * b.z; }
 inline int64_t norm2(Vec3i a) { return dot(a, a); }
 
+// Bits needed to write v: 0 for 0, else the position of its top bit plus one.
+inline int bit_length(uint64_t v) { return v ? 64 - __builtin_clzll(v) : 0; }
+
 }  // namespace ptz

@@ -9,6 +9,8 @@
 #include <cstdint>
 #include <vector>
 
+#include "geometry.h"  // bit_length
+
 namespace ptz {
 
 // Probability that the next bit is 0, in 1/65536, as the mean of a fast (1/16) and
@@ -153,8 +155,6 @@ class RangeDecoder {
   uint32_t code_ = 0;
   uint32_t range_ = 0xFFFFFFFFu;
 };
-
-inline int bit_length(uint32_t v) { return v ? 32 - __builtin_clz(v) : 0; }
 
 // Adaptive Exp-Golomb: an unsigned integer as its bit length k (unary, one adaptive
 // model per position), then its k-1 bits below the leading one, the top two of
