@@ -6,7 +6,6 @@ set(PTZ_DECODE_SOURCES
   src/container.cpp
   src/corrections.cpp
   src/decoder.cpp
-  src/normals.cpp
   src/predictors.cpp
   src/quantize.cpp
   src/range_coder.cpp

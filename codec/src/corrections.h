@@ -119,4 +119,39 @@ class RadialCoder {
   AxialCoder escape_;
 };
 
+// The decoders are inline: they run once per point inside the decoder's walk.
+PTZ_INLINE Vec3i AxialCoder::decode(RangeDecoder& rc, const CorrectionContext& ctx) {
+  const frame::AxisFrame f = rich_ ? frame::axis_frame(ctx) : frame::kGridAxes;
+  uint8_t cls = rich_ ? ctx.parent_class : 0;
+  uint64_t sum = 0;
+  Vec3i c;
+  for (int k = 0; k < 3; ++k) {
+    int32_t v = model_[ctx.predictor][k][cls].decode(rc);
+    if (v == INT32_MIN) { rc.invalid = true; v = 0; }
+    frame::component(c, f.axis[k]) = v * f.sign[k];
+    sum += frame::magnitude(v);
+    cls = rich_ ? magnitude_class(sum) : 0;
+  }
+  return c;
+}
+
+PTZ_INLINE Vec3i RadialCoder::decode(RangeDecoder& rc, const CorrectionContext& ctx) {
+  uint32_t r = length_[ctx.predictor][rich_ ? ctx.parent_class : 0].decode(rc);
+  if (r > uint32_t(kRadialMaxShell)) {
+    Vec3i c = escape_.decode(rc, ctx);
+    // A real correction spans at most the 2^21 grid twice over; anything larger is
+    // corrupt (and would overflow the squared length below).
+    constexpr int32_t kMax = 1 << 23;
+    if (c.x > kMax || c.x < -kMax || c.y > kMax || c.y < -kMax || c.z > kMax || c.z < -kMax ||
+        rounded_length(c) != r) {
+      rc.invalid = true;
+      return Vec3i{};
+    }
+    return c;
+  }
+  const auto& s = shells::shell(r);
+  const shells::Entry& e = s[rc.decode_uniform(uint32_t(s.size()))];
+  return Vec3i{e.x, e.y, e.z};
+}
+
 }  // namespace ptz

@@ -73,10 +73,10 @@ class ChunkDecoder {
   }
 
   // Writes the vertex and its copies; false when the stream claims too many points.
-  bool emit(Vec3i p) {
+  PTZ_INLINE bool emit(Vec3i p, RangeDecoder& dup) {
     uint32_t extra = 0;
     if (has_dups_) {
-      extra = m_.duplicates[ChunkModels::duplicate_context(prev_extra_)].decode(dup_);
+      extra = m_.duplicates[ChunkModels::duplicate_context(prev_extra_)].decode(dup);
       prev_extra_ = extra;
     }
     ++unique_;
@@ -90,12 +90,10 @@ class ChunkDecoder {
 
   // Reads one child list; every symbol promises a vertex, so the list is bounded
   // by the vertices still to come.
-  // Inlined into both call sites (GCC kept it a call): 1.8% fewer decoder
-  // instructions on igea (callgrind).
-  __attribute__((always_inline)) bool read_children(uint8_t own) {
+  PTZ_INLINE bool read_children(uint8_t own, RangeDecoder& tree) {
     uint8_t prev = kListStart;
     for (;;) {
-      uint8_t s = m_.symbols.decode(tree_, own, prev);
+      uint8_t s = m_.symbols.decode(tree, own, prev);
       if (s == kTerminator) return true;
       if (pending_ + unique_ >= chunk_.unique_points) return false;
       symbols_.push_back(s);
@@ -105,46 +103,71 @@ class ChunkDecoder {
     }
   }
 
-  Vec3i correction(const CorrectionContext& ctx) {
-    return coder_ == Coder::radial ? m_.radial.decode(geom_, ctx) : m_.axial.decode(geom_, ctx);
+  // One tree.  The walk works on copies of the three decoders, held in locals that
+  // every per-decision function is inlined into, so that their state stays in
+  // registers: as members, each store of a decoded point (a uint32_t, which may
+  // alias theirs) forced them back to memory.  The coder is a template parameter,
+  // so that its choice is made once per tree rather than once per point.
+  Status walk(Vec3i root) {
+    return coder_ == Coder::radial ? walk_tree<Coder::radial>(root) : walk_tree<Coder::axial>(root);
+  }
+  template <Coder kCoder>
+  Status walk_tree(Vec3i root) {
+    RangeDecoder tree = tree_, geom = geom_, dup = dup_;
+    Status s = walk_body<kCoder>(root, tree, geom, dup);
+    tree_ = tree;
+    geom_ = geom;
+    dup_ = dup;
+    return s;
   }
 
-  Status walk(Vec3i root) {
+  template <Coder kCoder>
+  PTZ_INLINE Vec3i correction(const CorrectionContext& ctx, RangeDecoder& geom) {
+    return kCoder == Coder::radial ? m_.radial.decode(geom, ctx) : m_.axial.decode(geom, ctx);
+  }
+
+  template <Coder kCoder>
+  PTZ_INLINE Status walk_body(Vec3i root, RangeDecoder& tree, RangeDecoder& geom, RangeDecoder& dup) {
     if (!inside(root.x, root.y, root.z)) return Status::error("corrupt stream: root outside the grid");
-    if (!emit(root)) return Status::error("corrupt stream: too many duplicate points");
-    stack_.clear();
+    if (!emit(root, dup)) return Status::error("corrupt stream: too many duplicate points");
     symbols_.clear();
-    if (!read_children(kRootContext)) return Status::error("corrupt stream: more children than points");
-    stack_.push_back({root, Vec3i{}, kRootNormal, 0, 0, uint32_t(symbols_.size()), 0});
-    while (!stack_.empty()) {
-      Frame& f = stack_.back();
+    if (!read_children(kRootContext, tree)) return Status::error("corrupt stream: more children than points");
+    // The stack is an array grown by doubling (never past one frame per vertex) and
+    // written in place: a vector's push_back of the 64-byte frame stayed a call.
+    if (stack_.empty()) stack_.resize(64);
+    Frame* frames = stack_.data();
+    size_t depth = 0;
+    frames[depth++] = {root, Vec3i{}, kRootNormal, 0, 0, uint32_t(symbols_.size()), 0};
+    while (depth != 0) {
+      Frame& f = frames[depth - 1];
       if (f.next == f.end) {
         symbols_.resize(f.begin);
-        stack_.pop_back();
+        --depth;
         continue;
       }
       // Room for one more frame first, so that the reference to the parent stays
-      // valid across the push below (no per-point copy of the frame).
-      if (stack_.size() == stack_.capacity()) {
-        stack_.reserve(stack_.size() * 2 + 64);
+      // valid across the write below (no per-point copy of the frame).
+      if (depth == stack_.size()) {
+        stack_.resize(std::max(depth + 1, std::min(depth * 2, size_t(chunk_.unique_points) + 1)));
+        frames = stack_.data();
         continue;  // f was invalidated; take it again
       }
       const Predictor p = Predictor(symbols_[f.next++]);
       --pending_;
       const Frame& parent = f;
       const Vec3i pred = predict_one(p, parent.edge, parent.normal);
-      const Vec3i c = correction({p, parent.normal, parent.edge, parent.correction_class});
+      const Vec3i c = correction<kCoder>({p, parent.normal, parent.edge, parent.correction_class}, geom);
       int64_t ex = int64_t(pred.x) + c.x, ey = int64_t(pred.y) + c.y, ez = int64_t(pred.z) + c.z;
       int64_t x = parent.pos.x + ex, y = parent.pos.y + ey, z = parent.pos.z + ez;
       if (!inside(x, y, z)) return Status::error("corrupt stream: point outside the grid");
       Vec3i pos{int32_t(x), int32_t(y), int32_t(z)};
       Vec3i edge{int32_t(ex), int32_t(ey), int32_t(ez)};
-      if (!emit(pos)) return Status::error("corrupt stream: too many duplicate points");
+      if (!emit(pos, dup)) return Status::error("corrupt stream: too many duplicate points");
       uint32_t b = uint32_t(symbols_.size());
-      if (!read_children(p)) return Status::error("corrupt stream: more children than points");
-      stack_.push_back({pos, edge, propagate_normal(parent.normal, parent.edge, edge), b, b, uint32_t(symbols_.size()),
-                        magnitude_class(c)});
-      if (tree_.overrun || geom_.overrun || dup_.overrun) return Status::error("truncated stream");
+      if (!read_children(p, tree)) return Status::error("corrupt stream: more children than points");
+      frames[depth++] = {pos, edge, propagate_normal(parent.normal, parent.edge, edge), b, b, uint32_t(symbols_.size()),
+                         magnitude_class(c)};
+      if (tree.overrun || geom.overrun || dup.overrun) return Status::error("truncated stream");
     }
     return Status::success();
   }

@@ -3,6 +3,12 @@
 #include <cmath>
 #include <cstdint>
 
+// Forces a function inline.  The decoder's per-point and per-decision functions
+// use it so that its walk is one function: there its copies of the range
+// decoders' state stay in registers, where calls made GCC keep that state, and
+// the walk's other live values, in memory (callgrind, igea).
+#define PTZ_INLINE inline __attribute__((always_inline))
+
 namespace ptz {
 
 struct Vec3i { int32_t x = 0, y = 0, z = 0; };
