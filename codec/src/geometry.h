@@ -3,11 +3,18 @@
 #include <cmath>
 #include <cstdint>
 
-// Forces a function inline.  The decoder's per-point and per-decision functions
-// use it so that its walk is one function: there its copies of the range
-// decoders' state stay in registers, where calls made GCC keep that state, and
-// the walk's other live values, in memory (callgrind, igea).
+// Forces a function inline in native builds.  The decoder's per-point and
+// per-decision functions use it so that its walk is one function: there its copies
+// of the range decoders' state stay in registers, where calls made GCC keep that
+// state, and the walk's other live values, in memory (igea: 20.5 -> 16.0 ms with
+// GCC, 21.9 -> 18.8 ms with clang).  WebAssembly is left to the compiler's own
+// choice: V8 ran the forced build up to 10% slower (one large function), and it
+// made the module 29 KB bigger.
+#ifdef __EMSCRIPTEN__
+#define PTZ_INLINE inline
+#else
 #define PTZ_INLINE inline __attribute__((always_inline))
+#endif
 
 namespace ptz {
 
