@@ -73,7 +73,7 @@ class ChunkDecoder {
   }
 
   // Writes the vertex and its copies; false when the stream claims too many points.
-  PTZ_INLINE bool emit(Vec3i p, RangeDecoder& dup) {
+  PTZ_ALWAYS_INLINE bool emit(Vec3i p, RangeDecoder& dup) {
     uint32_t extra = 0;
     if (has_dups_) {
       extra = m_.duplicates[ChunkModels::duplicate_context(prev_extra_)].decode(dup);
@@ -90,7 +90,7 @@ class ChunkDecoder {
 
   // Reads one child list; every symbol promises a vertex, so the list is bounded
   // by the vertices still to come.
-  PTZ_INLINE bool read_children(uint8_t own, RangeDecoder& tree) {
+  PTZ_ALWAYS_INLINE bool read_children(uint8_t own, RangeDecoder& tree) {
     uint8_t prev = kListStart;
     for (;;) {
       uint8_t s = m_.symbols.decode(tree, own, prev);

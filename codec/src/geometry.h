@@ -3,17 +3,23 @@
 #include <cmath>
 #include <cstdint>
 
-// Forces a function inline in native builds.  The decoder's per-point and
-// per-decision functions use it so that its walk is one function: there its copies
-// of the range decoders' state stay in registers, where calls made GCC keep that
-// state, and the walk's other live values, in memory (igea: 20.5 -> 16.0 ms with
-// GCC, 21.9 -> 18.8 ms with clang).  WebAssembly is left to the compiler's own
-// choice: V8 ran the forced build up to 10% slower (one large function), and it
-// made the module 29 KB bigger.
+// Forcing functions inline.  The decoder's walk is meant to be one function, so
+// that its copies of the range decoders' state stay in registers: calls made the
+// compilers keep that state, and the walk's other live values, in memory.
+//  - PTZ_ALWAYS_INLINE, on every target, for the small functions: one binary
+//    decision, its model update, the byte refill, a signed integer, a tree symbol,
+//    a child list, a vertex's copies.  In WebAssembly neither clang nor Binaryen
+//    inlined decode_bit on their own, and its call was the largest item of a V8
+//    profile; forced, Node decodes 3-8% faster than before (6 models, interleaved).
+//  - PTZ_INLINE, for the larger per-point functions (an Exp-Golomb magnitude, a
+//    correction, the normal), in native builds only (igea: 20.5 -> 16.0 ms with GCC, 21.9 -> 18.8 ms
+//    with clang).  V8 ran WebAssembly forced this way up to 10% slower (one large
+//    function), and the module was 29 KB bigger, so there the compiler chooses.
+#define PTZ_ALWAYS_INLINE inline __attribute__((always_inline))
 #ifdef __EMSCRIPTEN__
 #define PTZ_INLINE inline
 #else
-#define PTZ_INLINE inline __attribute__((always_inline))
+#define PTZ_INLINE PTZ_ALWAYS_INLINE
 #endif
 
 namespace ptz {

@@ -20,8 +20,8 @@ namespace ptz {
 struct BitModel {
   uint16_t fast = 32768, slow = 32768;
   uint8_t seen = 0;
-  PTZ_INLINE uint32_t p0() const { return (uint32_t(fast) + slow) >> 1; }
-  PTZ_INLINE void update(int bit) {
+  PTZ_ALWAYS_INLINE uint32_t p0() const { return (uint32_t(fast) + slow) >> 1; }
+  PTZ_ALWAYS_INLINE void update(int bit) {
     if (__builtin_expect(seen == 63, 1)) {  // settled (most decisions of a large cloud): the fixed rates, no look-up
       if (bit) { fast -= fast >> 4; slow -= slow >> 7; }
       else { fast += (65536 - fast) >> 4; slow += (65536 - slow) >> 7; }
@@ -109,7 +109,7 @@ class RangeDecoder {
 
   // Normalising before (not after) each decision reads exactly the bytes the
   // encoder flushed, so a valid stream never reads past its end.
-  PTZ_INLINE int decode_bit(BitModel& m) {
+  PTZ_ALWAYS_INLINE int decode_bit(BitModel& m) {
     normalize();
     uint32_t bound = (range_ >> 16) * m.p0();
     int bit;
@@ -118,7 +118,7 @@ class RangeDecoder {
     m.update(bit);
     return bit;
   }
-  PTZ_INLINE uint32_t decode_direct(int n) {
+  PTZ_ALWAYS_INLINE uint32_t decode_direct(int n) {
     uint32_t v = 0;
     while (n--) {
       normalize();
@@ -129,7 +129,7 @@ class RangeDecoder {
     }
     return v;
   }
-  PTZ_INLINE uint32_t decode_uniform(uint32_t total) {
+  PTZ_ALWAYS_INLINE uint32_t decode_uniform(uint32_t total) {
     if (total <= 1) return 0;
     normalize();
     uint32_t r = range_ / total;
@@ -144,12 +144,12 @@ class RangeDecoder {
   bool failed() const { return overrun || invalid; }
 
  private:
-  PTZ_INLINE uint8_t next() {
+  PTZ_ALWAYS_INLINE uint8_t next() {
     if (p_ < end_) return *p_++;
     overrun = true;
     return 0;
   }
-  PTZ_INLINE void normalize() { while (range_ < kTop) { range_ <<= 8; code_ = (code_ << 8) | next(); } }
+  PTZ_ALWAYS_INLINE void normalize() { while (range_ < kTop) { range_ <<= 8; code_ = (code_ << 8) | next(); } }
   const uint8_t* p_ = nullptr;
   const uint8_t* end_ = nullptr;
   uint32_t code_ = 0;
@@ -183,7 +183,7 @@ class IntModel {
     uint32_t m = v < 0 ? uint32_t(-int64_t(v)) : uint32_t(v);
     return magnitude.cost(m) + (m ? bit_cost(sign, v < 0) : 0.0f);
   }
-  PTZ_INLINE int32_t decode(RangeDecoder& rc) {
+  PTZ_ALWAYS_INLINE int32_t decode(RangeDecoder& rc) {
     uint32_t m = magnitude.decode(rc);
     if (m > uint32_t(INT32_MAX)) { rc.invalid = true; m = 0; }
     if (m && rc.decode_bit(sign)) return -int32_t(m);

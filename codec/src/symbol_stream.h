@@ -33,7 +33,7 @@ class SymbolCoder {
     const int hi = sym >> 1;
     return bit_cost(c.terminal, 0) + bit_cost(c.high, hi) + bit_cost(c.low[hi], sym & 1);
   }
-  PTZ_INLINE uint8_t decode(RangeDecoder& rc, uint8_t own, uint8_t prev) {
+  PTZ_ALWAYS_INLINE uint8_t decode(RangeDecoder& rc, uint8_t own, uint8_t prev) {
     Ctx& c = ctx_[own == kForward][prev];
     if (rc.decode_bit(c.terminal)) return kTerminator;
     int hi = rc.decode_bit(c.high);
