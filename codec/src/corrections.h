@@ -120,7 +120,7 @@ class RadialCoder {
 };
 
 // The decoders are inline: they run once per point inside the decoder's walk.
-PTZ_INLINE Vec3i AxialCoder::decode(RangeDecoder& rc, const CorrectionContext& ctx) {
+PTZ_ALWAYS_INLINE Vec3i AxialCoder::decode(RangeDecoder& rc, const CorrectionContext& ctx) {
   const frame::AxisFrame f = rich_ ? frame::axis_frame(ctx) : frame::kGridAxes;
   uint8_t cls = rich_ ? ctx.parent_class : 0;
   uint64_t sum = 0;
@@ -135,7 +135,7 @@ PTZ_INLINE Vec3i AxialCoder::decode(RangeDecoder& rc, const CorrectionContext& c
   return c;
 }
 
-PTZ_INLINE Vec3i RadialCoder::decode(RangeDecoder& rc, const CorrectionContext& ctx) {
+PTZ_ALWAYS_INLINE Vec3i RadialCoder::decode(RangeDecoder& rc, const CorrectionContext& ctx) {
   uint32_t r = length_[ctx.predictor][rich_ ? ctx.parent_class : 0].decode(rc);
   if (r > uint32_t(kRadialMaxShell)) {
     Vec3i c = escape_.decode(rc, ctx);

@@ -17,7 +17,7 @@ constexpr Vec3d kRootNormal{0, 0, 1};
 // The helpers of propagate_normal.
 namespace normal_detail {
 
-PTZ_INLINE Vec3d normalized_or_zero(double x, double y, double z) {
+PTZ_ALWAYS_INLINE Vec3d normalized_or_zero(double x, double y, double z) {
   double len2 = x * x + y * y + z * z;
   if (!(len2 > 1e-24)) return {0, 0, 0};
   double inv = 1.0 / std::sqrt(len2);
@@ -34,7 +34,7 @@ PTZ_INLINE Vec3d perpendicular(Vec3i e) {
   return normalized_or_zero(y, -x, 0);                             // e x (0,0,1)
 }
 
-PTZ_INLINE bool at_least_30_degrees(Vec3i a, Vec3i b) {
+PTZ_ALWAYS_INLINE bool at_least_30_degrees(Vec3i a, Vec3i b) {
   double d = double(dot(a, b));
   if (d <= 0) return true;
   // cos(angle) <= cos(30) = sqrt(3)/2  <=>  4 d^2 <= 3 |a|^2 |b|^2
@@ -52,7 +52,7 @@ PTZ_INLINE bool at_least_30_degrees(Vec3i a, Vec3i b) {
 //
 // Inline: it runs once per point in the decoder's walk, where a call made the
 // compiler save and restore the walk's live state around it (callgrind, igea).
-PTZ_INLINE Vec3d propagate_normal(const Vec3d& n, Vec3i dp, Vec3i d) {
+PTZ_ALWAYS_INLINE Vec3d propagate_normal(const Vec3d& n, Vec3i dp, Vec3i d) {
   using namespace normal_detail;
   if (is_zero(d)) return n;
   if (!is_zero(dp) && at_least_30_degrees(dp, d)) {

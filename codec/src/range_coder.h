@@ -167,6 +167,8 @@ class UIntModel {
   float cost(uint32_t v) const;  // bits encode(v) would take now
 
  private:
+  uint32_t decode_long(RangeDecoder& rc);  // the rest of decode, once the length is known to be 2 or more
+
   BitModel length_[kMaxLength];
   BitModel mantissa_[kMaxLength][3];
 };
@@ -227,11 +229,18 @@ inline float UIntModel::cost(uint32_t v) const {
   return bits + float(rest - top);
 }
 
-PTZ_INLINE uint32_t UIntModel::decode(RangeDecoder& rc) {
-  int k = 0;
+// Lengths 0 and 1 (most components of a dense scan's corrections: 77% on igea)
+// are decoded inline wherever a value is; longer ones in a function of their own.
+// In WebAssembly, inlining all of it made V8 decode 25% slower (one large walk).
+PTZ_ALWAYS_INLINE uint32_t UIntModel::decode(RangeDecoder& rc) {
+  if (!rc.decode_bit(length_[0])) return 0;
+  if (!rc.decode_bit(length_[1])) return 1;
+  return decode_long(rc);
+}
+
+PTZ_INLINE uint32_t UIntModel::decode_long(RangeDecoder& rc) {
+  int k = 2;
   while (k < kMaxLength - 1 && rc.decode_bit(length_[k])) ++k;
-  if (k > 32) { rc.invalid = true; return 0; }
-  if (k < 2) return uint32_t(k);
   int rest = k - 1;
   uint32_t v = 1;
   int node = 0;
