@@ -10,8 +10,15 @@ if(PTZ_WASM_NO_EXCEPTIONS)
   set(PTZ_WASM_EXCEPTION_FLAGS -fno-exceptions)
 endif()
 
+# warmup_streams.h is written by wasm/warmup-streams.mjs, which wasm/build.sh runs first.
+set(PTZ_WARMUP_DIR ${CMAKE_BINARY_DIR}/warmup)
+if(NOT EXISTS ${PTZ_WARMUP_DIR}/warmup_streams.h)
+  message(FATAL_ERROR "${PTZ_WARMUP_DIR}/warmup_streams.h is missing: build with sh wasm/build.sh")
+endif()
+
 add_executable(ptz_wasm bindings.cpp)
 target_link_libraries(ptz_wasm PRIVATE ptz_decode)
+target_include_directories(ptz_wasm PRIVATE ${PTZ_WARMUP_DIR})
 target_compile_options(ptz_wasm PRIVATE ${PTZ_WASM_EXCEPTION_FLAGS} -Wall -Wextra)
 target_compile_definitions(ptz_wasm PRIVATE PTZ_WASM_VERSION="${PROJECT_VERSION}")
 target_link_options(ptz_wasm PRIVATE

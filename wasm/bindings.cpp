@@ -4,6 +4,7 @@
 //   decodeQuantized(bytes) -> {count, grid: Uint32Array view of x,y,z grid coordinates, ...}
 //   readHeader(bytes)      -> header fields only
 //   release()              frees the buffers the views alias
+//   warmUp()               decodes the built-in warm-up scan (see below); returns the points decoded
 //   version(), heapBytes()
 //
 // `bytes` is a Uint8Array (embind copies it into wasm memory).  Failures come back
@@ -14,6 +15,8 @@
 #include <emscripten/val.h>
 
 #include <ptz/ptz.h>
+
+#include "warmup_streams.h"  // kWarmupAxial, kWarmupRadial, kWarmupPoints (wasm/warmup-streams.mjs)
 
 #include <cstdint>
 #include <string>
@@ -147,6 +150,30 @@ val readHeader(const std::string& bytes) {
   return header_object(h);
 }
 
+// Decodes the built-in scan (2,304 points, once per coder's stream) eight times
+// axial and four radial, the way decode() does, and returns the points decoded (0
+// if a stream failed).  Browsers first run WebAssembly through a baseline compiler
+// and switch a function to optimised code only on a later call once it has run a
+// while; a worker that calls this at start-up, while its first file downloads,
+// decodes that file with optimised code (igea in Node: 30 ms against 60).  The
+// repeat counts are the smallest measured to have that effect.  The shared buffers
+// are left empty, as after release().
+double warm_up() {
+  double points = 0;
+  ptz::Cloud cloud;
+  std::vector<float> xyz;
+  for (int i = 0; i < 12; ++i) {
+    const bool radial = i >= 8;
+    const uint8_t* data = radial ? kWarmupRadial : kWarmupAxial;
+    const size_t size = radial ? sizeof(kWarmupRadial) : sizeof(kWarmupAxial);
+    if (!ptz::decode(data, size, cloud).ok() || cloud.size() != kWarmupPoints) return 0;
+    xyz.resize(cloud.q.size());
+    ptz::dequantize(cloud, xyz.data(), /*relative=*/true);
+    points += double(cloud.size());
+  }
+  return points;
+}
+
 std::string version() { return PTZ_WASM_VERSION; }
 
 double heapBytes() { return double(emscripten_get_heap_size()); }
@@ -158,6 +185,7 @@ EMSCRIPTEN_BINDINGS(ptz) {
   emscripten::function("decodeQuantized", &decodeQuantized);
   emscripten::function("readHeader", &readHeader);
   emscripten::function("release", &release);
+  emscripten::function("warmUp", &warm_up);
   emscripten::function("version", &version);
   emscripten::function("heapBytes", &heapBytes);
 }

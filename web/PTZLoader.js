@@ -58,6 +58,7 @@ class PTZLoader extends Loader {
     loader.setResponseType('arraybuffer');
     loader.setRequestHeader(this.requestHeader);
     loader.setWithCredentials(this.withCredentials);
+    this.preload();   // the worker warms up during the download
     loader.load(url, (buffer) => this.parse(buffer, onLoad, onError), onProgress, (e) => {
       const error = e instanceof Error ? e : new Error(String(e));
       error.message = `THREE.PTZLoader: ${error.message}`;
@@ -134,38 +135,52 @@ class PTZLoader extends Loader {
     return geometry;
   }
 
-  _getWorker(taskID, taskCost) {
-    if (this.workerPool.length < this.workerLimit) {
-      const worker = new Worker(this.workerURL);   // classic worker: importScripts is available
+  /**
+   * Starts a worker now, as DRACOLoader.preload() does: it loads the decoder and warms
+   * it up (a small built-in scan, about 15 ms) while the page is still fetching, which
+   * about halves the first decode.  load() calls it before its download starts.
+   */
+  preload() {
+    if (this.workerPool.length === 0) this._spawnWorker();
+    return this;
+  }
+
+  _spawnWorker() {
+    const worker = new Worker(this.workerURL);   // classic worker: importScripts is available
+    worker._callbacks = {};
+    worker._taskCosts = {};
+    worker._taskLoad = 0;
+    worker.postMessage({ type: 'init', decoderPath: this.decoderPath });
+    worker.onmessage = (e) => {
+      const message = e.data;
+      const callback = worker._callbacks[message.id];
+      if (!callback) return;
+      if (message.type === 'error') callback.reject(new Error(`THREE.PTZLoader: ${message.message}`));
+      else callback.resolve(message);
+    };
+    worker.onerror = (e) => {
+      // The worker script itself failed (404, syntax error): fail its tasks, drop it from the pool.
+      e.preventDefault?.();
+      const error = new Error(`THREE.PTZLoader: worker failed (${e.message || 'cannot load ' + this.workerURL})`);
+      for (const id in worker._callbacks) worker._callbacks[id].reject(error);
       worker._callbacks = {};
-      worker._taskCosts = {};
-      worker._taskLoad = 0;
-      worker.postMessage({ type: 'init', decoderPath: this.decoderPath });
-      worker.onmessage = (e) => {
-        const message = e.data;
-        const callback = worker._callbacks[message.id];
-        if (!callback) return;
-        if (message.type === 'error') callback.reject(new Error(`THREE.PTZLoader: ${message.message}`));
-        else callback.resolve(message);
-      };
-      worker.onerror = (e) => {
-        // The worker script itself failed (404, syntax error): fail its tasks, drop it from the pool.
-        e.preventDefault?.();
-        const error = new Error(`THREE.PTZLoader: worker failed (${e.message || 'cannot load ' + this.workerURL})`);
-        for (const id in worker._callbacks) worker._callbacks[id].reject(error);
-        worker._callbacks = {};
-        const i = this.workerPool.indexOf(worker);
-        if (i >= 0) this.workerPool.splice(i, 1);
-        worker.terminate();
-      };
-      worker.onmessageerror = () => {
-        for (const id in worker._callbacks) worker._callbacks[id].reject(new Error('THREE.PTZLoader: message could not be read'));
-        worker._callbacks = {};
-      };
-      this.workerPool.push(worker);
-    } else {
-      this.workerPool.sort((a, b) => (a._taskLoad > b._taskLoad ? -1 : 1));
-    }
+      const i = this.workerPool.indexOf(worker);
+      if (i >= 0) this.workerPool.splice(i, 1);
+      worker.terminate();
+    };
+    worker.onmessageerror = () => {
+      for (const id in worker._callbacks) worker._callbacks[id].reject(new Error('THREE.PTZLoader: message could not be read'));
+      worker._callbacks = {};
+    };
+    this.workerPool.push(worker);
+  }
+
+  _getWorker(taskID, taskCost) {
+    // A new worker while the pool has room and every worker is busy (an idle one,
+    // such as the preloaded one, takes the task).
+    const idle = this.workerPool.some((w) => w._taskLoad === 0);
+    if (this.workerPool.length < this.workerLimit && !idle) this._spawnWorker();
+    this.workerPool.sort((a, b) => (a._taskLoad > b._taskLoad ? -1 : 1));
     const worker = this.workerPool[this.workerPool.length - 1];
     worker._taskCosts[taskID] = taskCost;
     worker._taskLoad += taskCost;

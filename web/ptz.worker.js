@@ -1,10 +1,12 @@
 /* ptz decoder worker (classic worker: importScripts works here and in every browser).
  *
  * Messages in:
- *   {type: 'init', decoderPath}            folder (absolute URL) holding ptz_decoder.js + .wasm
+ *   {type: 'init', decoderPath}            folder (absolute URL) holding ptz_decoder.js + .wasm;
+ *                                          loads and warms up the decoder at once
  *   {type: 'decode', id, buffer, quantized} buffer: ArrayBuffer of a .ptz file (transferred)
  *   {type: 'bench', id, buffer, runs, warmup}  decode `warmup + runs` times, report per-run ms
  * Messages out (every request gets exactly one answer, the worker never dies on bad input):
+ *   {type: 'ready', warmUpPoints}          once the decoder is loaded and warmed up (no id)
  *   {type: 'decode', id, positions | grid, info, decodeMs, copyMs}  arrays transferred
  *   {type: 'bench', id, times, count, info}
  *   {type: 'error', id, message}
@@ -31,7 +33,17 @@ function getModule() {
       locateFile: (file) => new URL(file, decoderPath).href,
       print: () => {},
       printErr: (text) => console.warn('ptz decoder:', text),
-    }).then(resolve, (e) => reject(new Error(`cannot instantiate the decoder: ${e && e.message || e}`)));
+    }).then((m) => {
+      // Decode the module's built-in small scan a few times (about 15 ms) so that the
+      // browser has optimised the decoder before the first real file arrives: 'init'
+      // starts this while that file downloads, and the first decode takes about half
+      // as long (wasm/bindings.cpp, warmUp).  0 means the warm-up itself failed,
+      // which only costs that speed.
+      const warmUpPoints = m.warmUp();
+      if (warmUpPoints === 0) console.warn('ptz decoder: warm-up failed');
+      self.postMessage({ type: 'ready', warmUpPoints });
+      resolve(m);
+    }, (e) => reject(new Error(`cannot instantiate the decoder: ${e && e.message || e}`)));
   });
   // A failed start (404, offline, ...) is retried by the next request instead of poisoning the worker.
   modulePending.catch(() => { modulePending = null; });
@@ -98,6 +110,9 @@ self.onmessage = (event) => {
   if (message.type === 'init') {
     if (message.decoderPath !== decoderPath) modulePending = null;
     decoderPath = message.decoderPath;
+    // Load and warm up the decoder now, not on the first request; a failure here is
+    // reported by that request, which retries the load.
+    getModule().catch(() => {});
     return;
   }
   handle(message).catch((e) => {

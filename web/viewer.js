@@ -23,7 +23,9 @@ const camera = new THREE.PerspectiveCamera(45, 1, 0.01, 1000);
 const controls = new OrbitControls(camera, canvas);
 controls.addEventListener('change', render);
 
-const loader = new PTZLoader().setWorkerLimit(1);   // one file at a time: one worker is enough
+// One file at a time: one worker is enough.  It starts now, so that it has loaded
+// and warmed up the decoder by the time the first file has downloaded.
+const loader = new PTZLoader().setWorkerLimit(1).preload();
 
 // Round splats with a world-space diameter, attenuated by perspective, coloured by height.
 const material = new THREE.ShaderMaterial({

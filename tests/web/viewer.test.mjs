@@ -244,6 +244,37 @@ test('PTZLoader: loadAsync, parseAsync, worker pool, bounds, errors, dispose', {
   }
 });
 
+test('PTZLoader.preload(): one worker loads and warms up the decoder before any file, then takes the first load', { timeout: 60000 }, async () => {
+  const page = await newPage(browser);
+  try {
+    await page.goto(`${base}web/index.html?test`);
+    await settle(page);
+    const model = index.models[0];
+    const r = await page.evaluate(async (url) => {
+      const { PTZLoader } = await import('/web/PTZLoader.js');
+      const loader = new PTZLoader().setDecoderPath('/web/lib/').setWorkerLimit(4);
+      loader.preload();
+      const out = { workersAfterPreload: loader.workerPool.length };
+      // The worker says when its warm-up is done, with the points it decoded.
+      out.ready = await new Promise((resolve) => loader.workerPool[0].addEventListener('message', (e) => {
+        if (e.data.type === 'ready') resolve(e.data);
+      }));
+      const g = await loader.loadAsync(url);
+      out.count = g.attributes.position.count;
+      out.workersAfterLoad = loader.workerPool.length;   // the idle, warm worker took it
+      loader.dispose();
+      return out;
+    }, `/models/out/${model.file}`);
+    assert.equal(r.workersAfterPreload, 1);
+    assert.equal(r.ready.warmUpPoints, 12 * 2304);
+    assert.equal(r.count, model.points);
+    assert.equal(r.workersAfterLoad, 1);
+    assert.deepEqual(page.problems, []);
+  } finally {
+    await page.close();
+  }
+});
+
 test('speed page decodes every model and reports a table', { timeout: 180000 }, async () => {
   const page = await newPage(browser, { width: 1200, height: 900 });
   try {

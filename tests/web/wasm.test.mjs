@@ -19,9 +19,22 @@ const largest = () => files.reduce((a, b) => (fs.statSync(a).size >= fs.statSync
 
 test('version() and the exported functions', () => {
   assert.match(m.version(), /^\d+\.\d+\.\d+/);
-  for (const f of ['decode', 'decodeOrThrow', 'decodeQuantized', 'readHeader', 'release', 'version', 'heapBytes']) {
+  for (const f of ['decode', 'decodeOrThrow', 'decodeQuantized', 'readHeader', 'release', 'warmUp', 'version', 'heapBytes']) {
     assert.equal(typeof m[f], 'function', f);
   }
+});
+
+test('warmUp() decodes its built-in scans (12 x 2,304 points, both coders; 0 would mean a failed stream), and decoding is unchanged after it', () => {
+  const before = m.decode(read(files[0]));
+  assert.equal(before.error, undefined);
+  const expected = before.positions.slice();
+  m.release();
+  assert.equal(m.warmUp(), 12 * 2304);
+  assert.equal(m.warmUp(), 12 * 2304);   // it can run again
+  const after = m.decode(read(files[0]));
+  assert.equal(after.error, undefined);
+  assert.deepEqual(after.positions.slice(), expected);
+  m.release();
 });
 
 test('WASM grid coordinates equal the native decoder bit for bit, in decode order', () => {

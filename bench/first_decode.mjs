@@ -1,0 +1,96 @@
+#!/usr/bin/env node
+// The first decode in a fresh WebAssembly instance, as a page's first file sees it.
+//
+// V8 (Node, Chromium) first runs WebAssembly through its baseline compiler and swaps
+// in optimised code only on a later call of a function that has run a while, so a
+// page's first decode is much slower than the steady figures of wasm_speed.mjs.  For
+// each model, in fresh Node processes (compiled code is shared between instances of
+// one process, so a new instance would not do), interleaved:
+//   - ptz cold:       load the module, wait 20 ms (a download), decode once;
+//   - ptz warmed up:  load, warmUp() (as the worker does on 'init'), wait 20 ms, decode once;
+//   - draco3d cold:   the same as ptz cold, with the npm draco3d decoder and NAME.drc;
+//   - ptz steady:     the second decode of the cold process, for reference.
+// Each decode includes copying the positions out, as in the viewer's worker.  Medians.
+//   node bench/first_decode.mjs [--runs 5] [NAME ...]     (NAME.ptz / NAME.drc in models/out)
+import { execFileSync } from 'node:child_process';
+import fs from 'node:fs';
+import path from 'node:path';
+import { createRequire } from 'node:module';
+import { fileURLToPath } from 'node:url';
+
+const here = path.dirname(fileURLToPath(import.meta.url));
+const ROOT = path.resolve(here, '..');
+const OUT = path.join(ROOT, 'models', 'out');
+const require = createRequire(import.meta.url);
+
+async function child(kind, file) {
+  const bytes = fs.readFileSync(file);
+  const wait = () => new Promise((r) => setTimeout(r, 20));
+  const time = (fn) => { const t0 = performance.now(); fn(); return performance.now() - t0; };
+  if (kind === 'draco') {
+    const draco = await require('draco3d').createDecoderModule({});
+    const once = () => {
+      const decoder = new draco.Decoder(), pc = new draco.PointCloud();
+      const status = decoder.DecodeArrayToPointCloud(new Int8Array(bytes), bytes.length, pc);
+      if (!status.ok()) throw new Error(status.error_msg());
+      const attribute = decoder.GetAttribute(pc, decoder.GetAttributeId(pc, draco.POSITION));
+      const n = pc.num_points() * 3, ptr = draco._malloc(n * 4);
+      decoder.GetAttributeDataArrayForAllPoints(pc, attribute, draco.DT_FLOAT32, n * 4, ptr);
+      new Float32Array(draco.HEAPF32.buffer, ptr, n).slice();
+      draco._free(ptr); draco.destroy(pc); draco.destroy(decoder);
+    };
+    await wait();
+    return { first: time(once) };
+  }
+  const ptz = await require(path.join(ROOT, 'web/lib/ptz_decoder.js'))({
+    wasmBinary: fs.readFileSync(path.join(ROOT, 'web/lib/ptz_decoder.wasm')), print() {}, printErr() {},
+  });
+  const once = () => {
+    const r = ptz.decode(new Uint8Array(bytes));
+    if (r.error !== undefined) throw new Error(r.error);
+    r.positions.slice();
+    ptz.release();
+  };
+  let warmUpMs = 0;
+  if (kind === 'warm') {
+    warmUpMs = time(() => { if (ptz.warmUp() === 0) throw new Error('warm-up failed'); });
+  }
+  await wait();
+  const first = time(once);
+  return { first, second: time(once), warmUpMs };
+}
+
+if (process.argv[2] === '--child') {
+  console.log(JSON.stringify(await child(process.argv[3], process.argv[4])));
+  process.exit(0);
+}
+
+const args = process.argv.slice(2);
+let runs = 5;
+const names = [];
+for (let i = 0; i < args.length; i++) {
+  if (args[i] === '--runs') runs = Math.max(1, Number(args[++i]));
+  else names.push(args[i]);
+}
+if (!names.length) names.push('igea', 'bunny', 'kinect-test0', 'room-scan1');
+const median = (a) => { const s = [...a].sort((x, y) => x - y); return s[s.length >> 1]; };
+const run = (kind, file) => JSON.parse(execFileSync(process.execPath, [fileURLToPath(import.meta.url), '--child', kind, file]).toString());
+
+console.log(`First decode in a fresh Node ${process.version} process, median of ${runs} (ms)\n`);
+console.log('| model | points | ptz cold | ptz after warmUp() | warmUp() itself | draco3d cold | ptz steady | cold / warmed up |');
+console.log('|---|---:|---:|---:|---:|---:|---:|---:|');
+for (const name of names) {
+  const ptzFile = path.join(OUT, `${name}.ptz`), dracoFile = path.join(OUT, `${name}.drc`);
+  if (!fs.existsSync(ptzFile)) { console.error(`first_decode: ${ptzFile} missing (sh models/build.sh)`); process.exit(1); }
+  const t = { cold: [], warm: [], warmUp: [], draco: [], steady: [] };
+  for (let i = 0; i < runs; i++) {
+    const c = run('cold', ptzFile);
+    t.cold.push(c.first); t.steady.push(c.second);
+    const w = run('warm', ptzFile);
+    t.warm.push(w.first); t.warmUp.push(w.warmUpMs);
+    if (fs.existsSync(dracoFile)) t.draco.push(run('draco', dracoFile).first);
+  }
+  const points = JSON.parse(execFileSync(path.join(ROOT, 'build/ptz'), ['info', '--json', ptzFile]).toString())[0].points;
+  const f = (a) => (a.length ? median(a).toFixed(1) : '–');
+  console.log(`| ${name} | ${points} | ${f(t.cold)} | ${f(t.warm)} | ${f(t.warmUp)} | ${f(t.draco)} | ${f(t.steady)} | ${(median(t.cold) / median(t.warm)).toFixed(2)} |`);
+}
