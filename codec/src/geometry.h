@@ -6,15 +6,16 @@
 // Forcing functions inline.  The decoder's walk is meant to be one function, so
 // that its copies of the range decoders' state stay in registers: calls made the
 // compilers keep that state, and the walk's other live values, in memory.
-//  - PTZ_ALWAYS_INLINE, on every target, for the small functions: one binary
-//    decision, its model update, the byte refill, a signed integer, a tree symbol,
-//    a child list, a vertex's copies.  In WebAssembly neither clang nor Binaryen
-//    inlined decode_bit on their own, and its call was the largest item of a V8
-//    profile; forced, Node decodes 3-8% faster than before (6 models, interleaved).
-//  - PTZ_INLINE, for the larger per-point functions (an Exp-Golomb magnitude, a
-//    correction, the normal), in native builds only (igea: 20.5 -> 16.0 ms with GCC, 21.9 -> 18.8 ms
-//    with clang).  V8 ran WebAssembly forced this way up to 10% slower (one large
-//    function), and the module was 29 KB bigger, so there the compiler chooses.
+//  - PTZ_ALWAYS_INLINE, on every target: a binary decision, its model update and
+//    the byte refill; a signed value and an Exp-Golomb value's first two decisions;
+//    a tree symbol, a child list, a vertex's copies; a correction; the normal.  In
+//    WebAssembly neither clang nor Binaryen inlined these on their own, and the
+//    calls were most of a V8 profile.
+//  - PTZ_INLINE, forced in native builds only: the rest of an Exp-Golomb value
+//    (length 2 or more) and the walk's own pieces.  Forced in WebAssembly too, they
+//    made one function so large that V8 ran it 25% slower.
+// Together with the walk's layout (decoder.cpp), igea decodes in about 25% less time
+// natively (GCC) and 26-29% less in Node than before (interleaved A/B timings).
 #define PTZ_ALWAYS_INLINE inline __attribute__((always_inline))
 #ifdef __EMSCRIPTEN__
 #define PTZ_INLINE inline
