@@ -89,12 +89,14 @@ std::string details(const Job& j) {
   char buf[512];
   std::snprintf(buf, sizeof buf,
                 "  unique %llu, parts %llu, L %.1f, predictors B %.1f%% L %.1f%% R %.1f%% F %.1f%%, correction %.2f,"
-                " tree %.2f + geometry %.2f + duplicates %.2f bpp, axial %s, radial %s",
+                " tree %.2f + geometry %.2f + duplicates %.2f bpp, axial %s, radial %s;"
+                " seconds: quantise %.3f, graph %.3f, forest %.3f, streams %.3f",
                 (unsigned long long)s.unique_points, (unsigned long long)s.parts, s.max_L,
                 100.0 * s.predictors[0] / n, 100.0 * s.predictors[1] / n, 100.0 * s.predictors[2] / n,
                 100.0 * s.predictors[3] / n, s.mean_correction, 8.0 * s.tree_bytes / n, 8.0 * s.geometry_bytes / n,
                 8.0 * s.duplicate_bytes / n, s.axial_bytes ? human_bytes(s.axial_bytes).c_str() : "-",
-                s.radial_bytes ? human_bytes(s.radial_bytes).c_str() : "-");
+                s.radial_bytes ? human_bytes(s.radial_bytes).c_str() : "-", s.quantize_seconds, s.graph_seconds,
+                s.forest_seconds, s.write_seconds);
   return buf;
 }
 
@@ -115,6 +117,10 @@ void json_job(Json& js, const Job& j) {
     js.field("coder", coder_name(s.coder));
     js.field("L", s.max_L);
     js.field("seconds", j.seconds);
+    js.field("quantize_seconds", s.quantize_seconds);
+    js.field("graph_seconds", s.graph_seconds);
+    js.field("forest_seconds", s.forest_seconds);
+    js.field("streams_seconds", s.write_seconds);
   }
   js.end_object();
 }

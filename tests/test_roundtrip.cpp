@@ -3,6 +3,8 @@
 
 #include <dirent.h>
 
+#include <chrono>
+
 #include "io/io.h"
 #include "test_util.h"
 
@@ -78,6 +80,19 @@ TEST_CASE("round trip: automatic coder keeps the smaller of axial and radial", "
     CHECK(st.axial_bytes == axial);
     CHECK(st.radial_bytes == radial);
   }
+}
+
+TEST_CASE("encoder: each stage's wall time is reported, and together they fit in the call", "[roundtrip]") {
+  Points p = wavy_grid(80, 70);
+  ptz::EncodeStats st;
+  const auto t0 = std::chrono::steady_clock::now();
+  encode_or_fail(p, ptz::Coder::automatic, 12, &st);
+  const double call = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  CHECK(st.quantize_seconds > 0);
+  CHECK(st.graph_seconds > 0);
+  CHECK(st.forest_seconds > 0);
+  CHECK(st.write_seconds > 0);
+  CHECK(st.quantize_seconds + st.graph_seconds + st.forest_seconds + st.write_seconds <= call);
 }
 
 TEST_CASE("determinism: the same input gives the same bytes", "[roundtrip]") {

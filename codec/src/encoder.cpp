@@ -3,6 +3,7 @@
 //   -> spanning forest (spanning_tree) -> predictors, normals, corrections
 //   -> B/L/R/F/T, geometry and duplicate streams -> container.
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <memory>
@@ -373,6 +374,14 @@ Status encode_cloud(const double* xyz, size_t count, const EncodeOptions& opt, s
     return Status::error("too many points for the memory limit: encoding " + std::to_string(count) +
                          " points needs about " + std::to_string(uint64_t(count) * per_point >> 20) +
                          " MiB, the limit is " + std::to_string(opt.max_memory >> 20) + " MiB");
+  using Clock = std::chrono::steady_clock;
+  Clock::time_point mark = Clock::now();
+  auto lap = [&mark](double& seconds) {  // adds the time since the last lap to `seconds`
+    const Clock::time_point now = Clock::now();
+    seconds += std::chrono::duration<double>(now - mark).count();
+    mark = now;
+  };
+  EncodeStats st;
   Grid grid;
   if (std::string e = make_grid(xyz, count, opt.bits, grid); !e.empty()) return Status::error(e);
   UniquePoints u;
@@ -381,13 +390,14 @@ Status encode_cloud(const double* xyz, size_t count, const EncodeOptions& opt, s
     quantize(xyz, count, grid, q);
     u = merge_duplicates(q);
   }
-  EncodeStats st;
+  lap(st.quantize_seconds);
   st.points = count;
   st.unique_points = u.points.size();
 
   // The graph is built once; each tree cost the effort level allows gives a forest
   // and its candidate encodings, and the smallest file over all of them is kept.
   EdgeGraph graph = build_edge_graph(u.points, kNeighbours, std::max(1, opt.threads));
+  lap(st.graph_seconds);
   st.parts = graph.part_root.size();
   for (double l : graph.part_L) st.max_L = std::max(st.max_L, l);
   // The smallest candidate so far, and the best size per coder with its tree.
@@ -401,10 +411,12 @@ Status encode_cloud(const double* xyz, size_t count, const EncodeOptions& opt, s
       edges_and_normals(forest, plan);
       child_lists(forest, graph.part_root, plan);
     }
+    lap(st.forest_seconds);
     // The last forest is built: the graph's memory goes before the candidates'
     // comes (the peak per point stays that of one forest and its candidates).
     if (t + 1 == costs.size()) graph = EdgeGraph{};
     std::vector<Candidate> candidates = write_candidates(u, plan, opt, grid.bits);
+    lap(st.write_seconds);
     size_t b = 0, axial = 0, radial = 0;
     for (size_t i = 0; i < candidates.size(); ++i) {
       const size_t size = candidates[i].bytes();

@@ -71,6 +71,10 @@ struct EncodeStats {
   ContextSet contexts = ContextSet::simple;
   size_t tree_bytes = 0, geometry_bytes = 0, duplicate_bytes = 0, total_bytes = 0;
   size_t axial_bytes = 0, radial_bytes = 0;  // file size with each coder (0 = not tried)
+  // Wall time of each stage, seconds: quantising and merging duplicates, the
+  // neighbour graph, the spanning forest(s) with their edges, normals and child
+  // lists, and the candidate encodings (all trees, for effort 2).
+  double quantize_seconds = 0, graph_seconds = 0, forest_seconds = 0, write_seconds = 0;
 };
 
 // Encodes `count` points given as interleaved x,y,z doubles.  All coordinates must
