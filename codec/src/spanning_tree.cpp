@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 #include "normals.h"
 #include "predictors.h"
@@ -9,33 +10,41 @@
 namespace ptz {
 namespace {
 
-struct Candidate {
-  double cost;
-  uint32_t vertex, parent;
-  // The queue's order: by cost, ties by vertex.  A vertex's entries have distinct
-  // costs (a new one is queued only when cheaper), so the order is strict and any
-  // correct priority queue pops the same sequence.
-  bool before(const Candidate& o) const { return cost != o.cost ? cost < o.cost : vertex < o.vertex; }
-};
+// A queued offer: vertex v at a cost, ordered by cost, ties by vertex.  A vertex's
+// entries have distinct costs (a new one is queued only when cheaper), so the order
+// is strict and any correct priority queue pops the same sequence.  Costs are
+// finite and >= +0, whose IEEE bits order as the values do, so (cost, vertex) is
+// one 128-bit integer key: a comparison is two instructions, with no branch on a
+// double.  The offering parent is kept per vertex (TreeBuilder::parent_of_), as
+// only the latest, cheapest offer of a vertex is ever taken.
+using QueueKey = unsigned __int128;
+
+inline QueueKey queue_key(double cost, uint32_t vertex) {
+  uint64_t bits;
+  std::memcpy(&bits, &cost, sizeof bits);
+  return QueueKey(bits) << 32 | vertex;
+}
+inline uint32_t key_vertex(QueueKey k) { return uint32_t(k); }
+inline uint64_t key_cost_bits(QueueKey k) { return uint64_t(k >> 32); }
 
 // A 4-ary min-heap: half the depth of a binary heap, and the four children of a
 // node share a cache line or two.
 class CandidateHeap {
  public:
   bool empty() const { return items_.empty(); }
-  void push(const Candidate& c) {
+  void push(QueueKey c) {
     size_t i = items_.size();
     items_.push_back(c);
     while (i > 0) {
       size_t up = (i - 1) / 4;
-      if (!c.before(items_[up])) break;
+      if (!(c < items_[up])) break;
       items_[i] = items_[up];
       i = up;
     }
     items_[i] = c;
   }
-  Candidate pop() {
-    Candidate top = items_[0], last = items_.back();
+  QueueKey pop() {
+    QueueKey top = items_[0], last = items_.back();
     items_.pop_back();
     const size_t n = items_.size();
     if (n == 0) return top;
@@ -45,8 +54,8 @@ class CandidateHeap {
       if (first >= n) break;
       size_t best = first, end = std::min(first + 4, n);
       for (size_t j = first + 1; j < end; ++j)
-        if (items_[j].before(items_[best])) best = j;
-      if (!items_[best].before(last)) break;
+        if (items_[j] < items_[best]) best = j;
+      if (!(items_[best] < last)) break;
       items_[i] = items_[best];
       i = best;
     }
@@ -55,7 +64,7 @@ class CandidateHeap {
   }
 
  private:
-  std::vector<Candidate> items_;
+  std::vector<QueueKey> items_;
 };
 
 // Equation 3 of the paper with one change: the first factor measures how well the
@@ -111,7 +120,8 @@ class EdgeCost {
 class TreeBuilder {
  public:
   TreeBuilder(const std::vector<Vec3i>& pts, const EdgeGraph& g, const TreeCost& cost, SpanningForest& f)
-      : cost_(cost), pts_(pts), g_(g), f_(f), edge_(f.edge), normal_(f.normal), best_(pts.size(), INFINITY) {
+      : cost_(cost), pts_(pts), g_(g), f_(f), edge_(f.edge), normal_(f.normal), best_(pts.size(), INFINITY),
+        parent_of_(pts.size(), kNoParent) {
     edge_.assign(pts.size(), Vec3i{});
     normal_.assign(pts.size(), kRootNormal);
   }
@@ -126,10 +136,10 @@ class TreeBuilder {
         last = v;
         continue;
       }
-      Candidate c;
-      if (!pop(c)) return;  // the part is spanned
-      next = add(c.vertex, c.parent);
-      last = c.vertex;
+      uint32_t v;
+      if (!pop(v)) return;  // the part is spanned
+      next = add(v, parent_of_[v]);
+      last = v;
     }
   }
 
@@ -154,17 +164,18 @@ class TreeBuilder {
       uint32_t w = g_.adjacency[i];
       if (best_[w] == kInTree) continue;
       double c = cost_(pts_[w] - pts_[v]);
-      if (c < best_[w]) { best_[w] = c; offer_[offered++] = {c, w, v}; }
+      if (c < best_[w]) { best_[w] = c; parent_of_[w] = v; offer_[offered++] = w; }
       if (c < best_cost || (c == best_cost && w < best)) { best_cost = c; best = w; }
     }
     for (size_t j = 0; j < offered; ++j)
-      if (offer_[j].vertex != best) heap_.push(offer_[j]);
+      if (offer_[j] != best) heap_.push(queue_key(best_[offer_[j]], offer_[j]));
     return best;
   }
-  bool pop(Candidate& out) {
+  bool pop(uint32_t& out) {
     while (!heap_.empty()) {
-      Candidate c = heap_.pop();
-      if (c.cost == best_[c.vertex]) { out = c; return true; }  // else stale or in the tree
+      const QueueKey k = heap_.pop();
+      const uint32_t v = key_vertex(k);
+      if (key_cost_bits(k) == key_cost_bits(queue_key(best_[v], v))) { out = v; return true; }  // else stale or in the tree
     }
     return false;
   }
@@ -176,8 +187,9 @@ class TreeBuilder {
   std::vector<Vec3i>& edge_;    // the forest's
   std::vector<Vec3d>& normal_;
   std::vector<double> best_;  // cheapest offer so far, or kInTree
+  std::vector<uint32_t> parent_of_;  // the vertex that made that offer
   CandidateHeap heap_;
-  std::vector<Candidate> offer_;  // the offers of one add()
+  std::vector<uint32_t> offer_;  // the vertices offered by one add()
 };
 
 }  // namespace
