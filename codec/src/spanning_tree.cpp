@@ -62,8 +62,31 @@ class CandidateHeap {
     items_[i] = last;
     return top;
   }
+  size_t size() const { return items_.size(); }
+  // Keeps only the entries `keep` accepts and rebuilds the heap in linear time.
+  template <class Keep>
+  void filter(Keep keep) {
+    items_.erase(std::remove_if(items_.begin(), items_.end(), [&](QueueKey k) { return !keep(k); }), items_.end());
+    if (items_.empty()) return;
+    for (size_t i = (items_.size() - 1) / 4 + 1; i-- > 0;) sift_down(i);  // every parent, last first
+  }
 
  private:
+  void sift_down(size_t i) {
+    const size_t n = items_.size();
+    const QueueKey item = items_[i];
+    for (;;) {
+      size_t first = 4 * i + 1;
+      if (first >= n) break;
+      size_t best = first, end = std::min(first + 4, n);
+      for (size_t j = first + 1; j < end; ++j)
+        if (items_[j] < items_[best]) best = j;
+      if (!(items_[best] < item)) break;
+      items_[i] = items_[best];
+      i = best;
+    }
+    items_[i] = item;
+  }
   std::vector<QueueKey> items_;
 };
 
@@ -150,6 +173,7 @@ class TreeBuilder {
   // them (the run rule's next vertex), or kNoParent.  The run's next vertex joins
   // at once, so it is not queued: its entry would only be popped as stale.
   uint32_t add(uint32_t v, uint32_t parent) {
+    if (best_[v] != INFINITY) --frontier_;  // it had an offer (only a root has none)
     best_[v] = kInTree;
     f_.parent[v] = parent;
     f_.order.push_back(v);
@@ -164,21 +188,34 @@ class TreeBuilder {
       uint32_t w = g_.adjacency[i];
       if (best_[w] == kInTree) continue;
       double c = cost_(pts_[w] - pts_[v]);
-      if (c < best_[w]) { best_[w] = c; parent_of_[w] = v; offer_[offered++] = w; }
+      if (c < best_[w]) {
+        if (best_[w] == INFINITY) ++frontier_;
+        best_[w] = c;
+        parent_of_[w] = v;
+        offer_[offered++] = w;
+      }
       if (c < best_cost || (c == best_cost && w < best)) { best_cost = c; best = w; }
     }
     for (size_t j = 0; j < offered; ++j)
       if (offer_[j] != best) heap_.push(queue_key(best_[offer_[j]], offer_[j]));
+    // Most entries go stale before they come up (a vertex offered again more
+    // cheaply, or taken by the run rule: 99% of them on igea), and popping each
+    // one costs a sift.  Each vertex of the frontier has at most one live entry, so
+    // a queue over twice the frontier is mostly stale: drop those in one pass.  The
+    // live entries, and so the order they come out in, are unchanged.
+    if (heap_.size() > 2 * frontier_ + 1024) heap_.filter([this](QueueKey k) { return live(k); });
     return best;
   }
   bool pop(uint32_t& out) {
     while (!heap_.empty()) {
       const QueueKey k = heap_.pop();
-      const uint32_t v = key_vertex(k);
-      if (key_cost_bits(k) == key_cost_bits(queue_key(best_[v], v))) { out = v; return true; }  // else stale or in the tree
+      if (live(k)) { out = key_vertex(k); return true; }  // else stale or in the tree
     }
     return false;
   }
+  // An entry is live while its cost is still the vertex's cheapest offer (a vertex in
+  // the tree has best_ kInTree, which no cost equals).
+  bool live(QueueKey k) const { return key_cost_bits(k) == key_cost_bits(queue_key(best_[key_vertex(k)], 0)); }
 
   EdgeCost cost_;
   const std::vector<Vec3i>& pts_;
@@ -188,6 +225,7 @@ class TreeBuilder {
   std::vector<Vec3d>& normal_;
   std::vector<double> best_;  // cheapest offer so far, or kInTree
   std::vector<uint32_t> parent_of_;  // the vertex that made that offer
+  size_t frontier_ = 0;  // vertices with an offer, not yet in the tree
   CandidateHeap heap_;
   std::vector<uint32_t> offer_;  // the vertices offered by one add()
 };
