@@ -44,22 +44,10 @@ class CandidateHeap {
     items_[i] = c;
   }
   QueueKey pop() {
-    QueueKey top = items_[0], last = items_.back();
+    const QueueKey top = items_[0];
+    items_[0] = items_.back();
     items_.pop_back();
-    const size_t n = items_.size();
-    if (n == 0) return top;
-    size_t i = 0;
-    for (;;) {
-      size_t first = 4 * i + 1;
-      if (first >= n) break;
-      size_t best = first, end = std::min(first + 4, n);
-      for (size_t j = first + 1; j < end; ++j)
-        if (items_[j] < items_[best]) best = j;
-      if (!(items_[best] < last)) break;
-      items_[i] = items_[best];
-      i = best;
-    }
-    items_[i] = last;
+    if (!items_.empty()) sift_down(0);
     return top;
   }
   size_t size() const { return items_.size(); }
