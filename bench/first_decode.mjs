@@ -15,42 +15,22 @@
 import { execFileSync } from 'node:child_process';
 import fs from 'node:fs';
 import path from 'node:path';
-import { createRequire } from 'node:module';
 import { fileURLToPath } from 'node:url';
-
-const here = path.dirname(fileURLToPath(import.meta.url));
-const ROOT = path.resolve(here, '..');
-const OUT = path.join(ROOT, 'models', 'out');
-const require = createRequire(import.meta.url);
+import {
+  MODELS_OUT, decodeDracoFloats, decodePtzFloats, findPoints, loadDecoder, loadDraco, median, nativeInfo,
+} from '../tools/ptz-node.mjs';
 
 async function child(kind, file) {
   const bytes = fs.readFileSync(file);
   const wait = () => new Promise((r) => setTimeout(r, 20));
   const time = (fn) => { const t0 = performance.now(); fn(); return performance.now() - t0; };
   if (kind === 'draco') {
-    const draco = await require('draco3d').createDecoderModule({});
-    const once = () => {
-      const decoder = new draco.Decoder(), pc = new draco.PointCloud();
-      const status = decoder.DecodeArrayToPointCloud(new Int8Array(bytes), bytes.length, pc);
-      if (!status.ok()) throw new Error(status.error_msg());
-      const attribute = decoder.GetAttribute(pc, decoder.GetAttributeId(pc, draco.POSITION));
-      const n = pc.num_points() * 3, ptr = draco._malloc(n * 4);
-      decoder.GetAttributeDataArrayForAllPoints(pc, attribute, draco.DT_FLOAT32, n * 4, ptr);
-      new Float32Array(draco.HEAPF32.buffer, ptr, n).slice();
-      draco._free(ptr); draco.destroy(pc); draco.destroy(decoder);
-    };
+    const draco = await loadDraco();
     await wait();
-    return { first: time(once) };
+    return { first: time(() => decodeDracoFloats(draco, new Int8Array(bytes))) };
   }
-  const ptz = await require(path.join(ROOT, 'web/lib/ptz_decoder.js'))({
-    wasmBinary: fs.readFileSync(path.join(ROOT, 'web/lib/ptz_decoder.wasm')), print() {}, printErr() {},
-  });
-  const once = () => {
-    const r = ptz.decode(new Uint8Array(bytes));
-    if (r.error !== undefined) throw new Error(r.error);
-    r.positions.slice();
-    ptz.release();
-  };
+  const ptz = await loadDecoder();
+  const once = () => decodePtzFloats(ptz, new Uint8Array(bytes));
   let warmUpMs = 0;
   if (kind === 'warm') {
     warmUpMs = time(() => { if (ptz.warmUp() === 0) throw new Error('warm-up failed'); });
@@ -73,14 +53,13 @@ for (let i = 0; i < args.length; i++) {
   else names.push(args[i]);
 }
 if (!names.length) names.push('igea', 'bunny', 'kinect-test0', 'room-scan1');
-const median = (a) => { const s = [...a].sort((x, y) => x - y); return s[s.length >> 1]; };
 const run = (kind, file) => JSON.parse(execFileSync(process.execPath, [fileURLToPath(import.meta.url), '--child', kind, file]).toString());
 
 console.log(`First decode in a fresh Node ${process.version} process, median of ${runs} (ms)\n`);
 console.log('| model | points | ptz cold | ptz after warmUp() | warmUp() itself | draco3d cold | ptz steady | cold / warmed up |');
 console.log('|---|---:|---:|---:|---:|---:|---:|---:|');
 for (const name of names) {
-  const ptzFile = path.join(OUT, `${name}.ptz`), dracoFile = path.join(OUT, `${name}.drc`);
+  const ptzFile = path.join(MODELS_OUT, `${name}.ptz`), dracoFile = path.join(MODELS_OUT, `${name}.drc`);
   if (!fs.existsSync(ptzFile)) { console.error(`first_decode: ${ptzFile} missing (sh models/build.sh)`); process.exit(1); }
   const t = { cold: [], warm: [], warmUp: [], draco: [], steady: [] };
   for (let i = 0; i < runs; i++) {
@@ -90,7 +69,7 @@ for (const name of names) {
     t.warm.push(w.first); t.warmUp.push(w.warmUpMs);
     if (fs.existsSync(dracoFile)) t.draco.push(run('draco', dracoFile).first);
   }
-  const points = JSON.parse(execFileSync(path.join(ROOT, 'build/ptz'), ['info', '--json', ptzFile]).toString())[0].points;
+  const points = findPoints(nativeInfo(ptzFile));
   const f = (a) => (a.length ? median(a).toFixed(1) : '–');
   console.log(`| ${name} | ${points} | ${f(t.cold)} | ${f(t.warm)} | ${f(t.warmUp)} | ${f(t.draco)} | ${f(t.steady)} | ${(median(t.cold) / median(t.warm)).toFixed(2)} |`);
 }

@@ -5,8 +5,7 @@
 //   node bench/wasm_speed.mjs [--runs 7] [--warmup 2] [--json-only] [FILE.ptz ...]
 import fs from 'node:fs';
 import path from 'node:path';
-import { createRequire } from 'node:module';
-import { loadDecoder, median, ptzFiles } from '../tools/ptz-node.mjs';
+import { decodeDracoFloats, decodePtzFloats, loadDecoder, loadDraco, median, ptzFiles } from '../tools/ptz-node.mjs';
 
 const args = process.argv.slice(2);
 let runs = 7, warmup = 2, jsonOnly = false;
@@ -21,8 +20,7 @@ for (let i = 0; i < args.length; i++) {
 const ptz = await loadDecoder();
 let draco = null;
 try {
-  const factory = createRequire(import.meta.url)('draco3d').createDecoderModule;
-  draco = await factory({});
+  draco = await loadDraco();
 } catch (e) {
   console.error(`wasm_speed: Draco not available (${e.message}); ptz only`);
 }
@@ -39,43 +37,16 @@ function time(fn) {
   return { count, medianMs: +ms.toFixed(3), minMs: +Math.min(...times).toFixed(3), mpps: +(count / ms / 1000).toFixed(2) };
 }
 
-function decodePtz(bytes) {
-  const r = ptz.decode(bytes);
-  if (r.error !== undefined) throw new Error(r.error);
-  r.positions.slice();
-  ptz.release();
-  return r.count;
-}
-
-function decodeDraco(bytes) {
-  const decoder = new draco.Decoder();
-  const pc = new draco.PointCloud();
-  try {
-    const status = decoder.DecodeArrayToPointCloud(bytes, bytes.byteLength, pc);
-    if (!status.ok()) throw new Error(status.error_msg());
-    const attribute = decoder.GetAttribute(pc, decoder.GetAttributeId(pc, draco.POSITION));
-    const n = pc.num_points(), byteLength = n * 12;
-    const ptr = draco._malloc(byteLength);
-    decoder.GetAttributeDataArrayForAllPoints(pc, attribute, draco.DT_FLOAT32, byteLength, ptr);
-    new Float32Array(draco.HEAPF32.buffer, ptr, n * 3).slice();
-    draco._free(ptr);
-    return n;
-  } finally {
-    draco.destroy(pc);
-    draco.destroy(decoder);
-  }
-}
-
 const rows = [];
 for (const file of files.length ? files : ptzFiles()) {
   const bytes = new Uint8Array(fs.readFileSync(file));
-  const row = { name: path.basename(file, '.ptz'), bytes: bytes.length, ...time(() => decodePtz(bytes)) };
+  const row = { name: path.basename(file, '.ptz'), bytes: bytes.length, ...time(() => decodePtzFloats(ptz, bytes)) };
   row.points = row.count; delete row.count;
   row.bpp = +(bytes.length * 8 / row.points).toFixed(3);
   const drc = file.replace(/\.ptz$/, '.drc');
   if (draco && fs.existsSync(drc)) {
     const d = new Int8Array(fs.readFileSync(drc));
-    const t = time(() => decodeDraco(d));
+    const t = time(() => decodeDracoFloats(draco, d));
     row.draco = { bytes: d.length, points: t.count, bpp: +(d.length * 8 / t.count).toFixed(3), medianMs: t.medianMs, mpps: t.mpps };
   }
   rows.push(row);

@@ -96,7 +96,7 @@ std::string details(const Job& j) {
                 100.0 * s.predictors[3] / n, s.mean_correction, 8.0 * s.tree_bytes / n, 8.0 * s.geometry_bytes / n,
                 8.0 * s.duplicate_bytes / n, s.axial_bytes ? human_bytes(s.axial_bytes).c_str() : "-",
                 s.radial_bytes ? human_bytes(s.radial_bytes).c_str() : "-", s.quantize_seconds, s.graph_seconds,
-                s.forest_seconds, s.write_seconds);
+                s.forest_seconds, s.streams_seconds);
   return buf;
 }
 
@@ -120,7 +120,7 @@ void json_job(Json& js, const Job& j) {
     js.field("quantize_seconds", s.quantize_seconds);
     js.field("graph_seconds", s.graph_seconds);
     js.field("forest_seconds", s.forest_seconds);
-    js.field("streams_seconds", s.write_seconds);
+    js.field("streams_seconds", s.streams_seconds);
   }
   js.end_object();
 }

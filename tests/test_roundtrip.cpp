@@ -91,8 +91,8 @@ TEST_CASE("encoder: each stage's wall time is reported, and together they fit in
   CHECK(st.quantize_seconds > 0);
   CHECK(st.graph_seconds > 0);
   CHECK(st.forest_seconds > 0);
-  CHECK(st.write_seconds > 0);
-  CHECK(st.quantize_seconds + st.graph_seconds + st.forest_seconds + st.write_seconds <= call);
+  CHECK(st.streams_seconds > 0);
+  CHECK(st.quantize_seconds + st.graph_seconds + st.forest_seconds + st.streams_seconds <= call);
 }
 
 TEST_CASE("determinism: the same input gives the same bytes", "[roundtrip]") {

@@ -94,3 +94,37 @@ export function median(xs) {
   const m = s.length >> 1;
   return s.length % 2 ? s[m] : (s[m - 1] + s[m]) / 2;
 }
+
+/** One decode as the viewer's worker does it: decode(), copy the positions out, release(). Returns the count. */
+export function decodePtzFloats(ptz, bytes) {
+  const r = ptz.decode(bytes);
+  if (r.error !== undefined) throw new Error(r.error);
+  r.positions.slice();
+  ptz.release();
+  return r.count;
+}
+
+/** The npm draco3d decoder module (throws when draco3d is not installed). */
+export async function loadDraco() {
+  return createRequire(import.meta.url)('draco3d').createDecoderModule({});
+}
+
+/** The same for draco3d: a point cloud to float32 positions, copied out of wasm memory. Returns the count. */
+export function decodeDracoFloats(draco, bytes) {
+  const decoder = new draco.Decoder();
+  const pc = new draco.PointCloud();
+  try {
+    const status = decoder.DecodeArrayToPointCloud(bytes, bytes.byteLength, pc);
+    if (!status.ok()) throw new Error(status.error_msg());
+    const attribute = decoder.GetAttribute(pc, decoder.GetAttributeId(pc, draco.POSITION));
+    const n = pc.num_points(), byteLength = n * 12;
+    const ptr = draco._malloc(byteLength);
+    decoder.GetAttributeDataArrayForAllPoints(pc, attribute, draco.DT_FLOAT32, byteLength, ptr);
+    new Float32Array(draco.HEAPF32.buffer, ptr, n * 3).slice();
+    draco._free(ptr);
+    return n;
+  } finally {
+    draco.destroy(pc);
+    draco.destroy(decoder);
+  }
+}

@@ -155,9 +155,10 @@ val readHeader(const std::string& bytes) {
 // if a stream failed).  Browsers first run WebAssembly through a baseline compiler
 // and switch a function to optimised code only on a later call once it has run a
 // while; a worker that calls this at start-up, while its first file downloads,
-// decodes that file with optimised code (igea in Node: 30 ms against 60).  The
-// repeat counts are the smallest measured to have that effect.  The shared buffers
-// are left empty, as after release().
+// decodes that file with optimised code (igea in Node: 41 ms against 69; the rest
+// of the gap to a steady 25 ms is fresh memory pages; bench/first_decode.mjs).  The
+// repeat counts are the smallest measured to have that effect.  It decodes into
+// buffers of its own and leaves those of decode() as they were.
 double warm_up() {
   double points = 0;
   ptz::Cloud cloud;

@@ -3,8 +3,8 @@
 //
 // A browser compiles WebAssembly lazily with a fast baseline compiler and swaps in
 // optimised code only for later calls of a function that has run a while, so the
-// first file a page decodes ran 2x slower than the next (igea in Node: about 60 ms
-// against 30, the rest of the gap to the warm 20 ms being fresh memory pages).
+// first file a page decodes ran about 2.7x slower than the next (igea in Node: 69 ms
+// against 25; bench/first_decode.mjs).
 // The worker therefore decodes a small scan a few times as soon as it starts, while
 // the real file downloads.  That scan is made here: a 48 x 48 grid over a gentle wave
 // (2,304 points, a regular "range scan"), encoded by the native tool with each coder,

@@ -137,7 +137,7 @@ class PTZLoader extends Loader {
 
   /**
    * Starts a worker now, as DRACOLoader.preload() does: it loads the decoder and warms
-   * it up (a small built-in scan, about 15 ms) while the page is still fetching, which
+   * it up (a small built-in scan, about 20 ms) while the page is still fetching, which
    * about halves the first decode.  load() calls it before its download starts.
    */
   preload() {

@@ -34,7 +34,7 @@ function getModule() {
       print: () => {},
       printErr: (text) => console.warn('ptz decoder:', text),
     }).then((m) => {
-      // Decode the module's built-in small scan a few times (about 15 ms) so that the
+      // Decode the module's built-in small scan a few times (about 20 ms) so that the
       // browser has optimised the decoder before the first real file arrives: 'init'
       // starts this while that file downloads, and the first decode takes about half
       // as long (wasm/bindings.cpp, warmUp).  0 means the warm-up itself failed,

@@ -9,6 +9,7 @@
 #include <nanoflann.hpp>
 
 #include "parallel.h"
+#include "radix_sort.h"
 
 namespace ptz {
 namespace {
@@ -113,31 +114,18 @@ struct CellGrid {
   uint64_t step_y() const { return uint64_t(1) << field; }
 };
 
-// LSD radix sort of the points by cell key (11-bit digits; stable, so each cell
-// keeps its points in index order).
+// The points sorted by cell key (radix_sort is stable, so each cell keeps its
+// points in index order).
 void bucket(const std::vector<Vec3i>& pts, int shift, CellGrid& g) {
   const uint32_t n = uint32_t(pts.size());
   int32_t hi = 0;
   for (const Vec3i& p : pts) hi = std::max({hi, p.x, p.y, p.z});
   g.shift = shift;
   g.field = bit_length(uint64_t(hi >> shift) + 2 * CellGrid::kReach);
-  std::vector<uint64_t> key(n), key2(n);
-  std::vector<uint32_t> idx(n), idx2(n);
+  std::vector<uint64_t> key(n);
+  std::vector<uint32_t> idx(n);
   for (uint32_t i = 0; i < n; ++i) { key[i] = g.key_of(pts[i]); idx[i] = i; }
-  constexpr int kDigit = 11;
-  std::vector<uint32_t> count(size_t(1) << kDigit);
-  for (int lo = 0; lo < 3 * g.field; lo += kDigit) {
-    std::fill(count.begin(), count.end(), 0u);
-    const uint64_t mask = (uint64_t(1) << kDigit) - 1;
-    for (uint32_t i = 0; i < n; ++i) ++count[(key[i] >> lo) & mask];
-    uint32_t sum = 0;
-    for (uint32_t& c : count) { uint32_t t = c; c = sum; sum += t; }
-    for (uint32_t i = 0; i < n; ++i) {
-      uint32_t& at = count[(key[i] >> lo) & mask];
-      key2[at] = key[i]; idx2[at] = idx[i]; ++at;
-    }
-    key.swap(key2); idx.swap(idx2);
-  }
+  radix_sort(key, 3 * g.field, &idx);
   g.cell_key.clear(); g.cell_start.clear();
   for (uint32_t i = 0; i < n; ++i)
     if (i == 0 || key[i] != key[i - 1]) { g.cell_key.push_back(key[i]); g.cell_start.push_back(i); }

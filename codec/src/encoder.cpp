@@ -17,6 +17,7 @@
 #include "predictors.h"
 #include "ptz/ptz.h"
 #include "quantize.h"
+#include "radix_sort.h"
 #include "spanning_tree.h"
 
 namespace ptz {
@@ -28,25 +29,6 @@ struct UniquePoints {
   std::vector<uint32_t> extra;
   bool has_duplicates = false;  // some extra is non-zero
 };
-
-// Sorts keys below 2^key_bits ascending: least significant digit first, 11 bits a
-// pass (2,048 counters, which stay in the first-level cache), so a 12-bit grid
-// (36-bit keys) takes 4 passes.  The same order as std::sort, in about a quarter
-// of its time on igea's 134k points.
-void radix_sort(std::vector<uint64_t>& keys, int key_bits) {
-  constexpr int kDigit = 11;
-  constexpr size_t kBuckets = size_t(1) << kDigit;
-  std::vector<uint64_t> other(keys.size());
-  std::vector<size_t> count(kBuckets);
-  for (int shift = 0; shift < key_bits; shift += kDigit) {
-    std::fill(count.begin(), count.end(), 0);
-    for (uint64_t k : keys) ++count[(k >> shift) & (kBuckets - 1)];
-    size_t sum = 0;
-    for (size_t& c : count) { const size_t here = c; c = sum; sum += here; }
-    for (uint64_t k : keys) other[count[(k >> shift) & (kBuckets - 1)]++] = k;
-    keys.swap(other);
-  }
-}
 
 UniquePoints merge_duplicates(const std::vector<uint32_t>& q, int bits) {
   const size_t n = q.size() / 3;
@@ -438,7 +420,7 @@ Status encode_cloud(const double* xyz, size_t count, const EncodeOptions& opt, s
     // comes (the peak per point stays that of one forest and its candidates).
     if (t + 1 == costs.size()) graph = EdgeGraph{};
     std::vector<Candidate> candidates = write_candidates(u, plan, opt, grid.bits);
-    lap(st.write_seconds);
+    lap(st.streams_seconds);
     size_t b = 0, axial = 0, radial = 0;
     for (size_t i = 0; i < candidates.size(); ++i) {
       const size_t size = candidates[i].bytes();

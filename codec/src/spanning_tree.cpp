@@ -19,11 +19,12 @@ namespace {
 // only the latest, cheapest offer of a vertex is ever taken.
 using QueueKey = unsigned __int128;
 
-inline QueueKey queue_key(double cost, uint32_t vertex) {
+inline uint64_t cost_bits(double cost) {
   uint64_t bits;
   std::memcpy(&bits, &cost, sizeof bits);
-  return QueueKey(bits) << 32 | vertex;
+  return bits;
 }
+inline QueueKey queue_key(double cost, uint32_t vertex) { return QueueKey(cost_bits(cost)) << 32 | vertex; }
 inline uint32_t key_vertex(QueueKey k) { return uint32_t(k); }
 inline uint64_t key_cost_bits(QueueKey k) { return uint64_t(k >> 32); }
 
@@ -203,7 +204,7 @@ class TreeBuilder {
   }
   // An entry is live while its cost is still the vertex's cheapest offer (a vertex in
   // the tree has best_ kInTree, which no cost equals).
-  bool live(QueueKey k) const { return key_cost_bits(k) == key_cost_bits(queue_key(best_[key_vertex(k)], 0)); }
+  bool live(QueueKey k) const { return key_cost_bits(k) == cost_bits(best_[key_vertex(k)]); }
 
   EdgeCost cost_;
   const std::vector<Vec3i>& pts_;

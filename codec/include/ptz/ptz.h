@@ -74,7 +74,7 @@ struct EncodeStats {
   // Wall time of each stage, seconds: quantising and merging duplicates, the
   // neighbour graph, the spanning forest(s) with their edges, normals and child
   // lists, and the candidate encodings (all trees, for effort 2).
-  double quantize_seconds = 0, graph_seconds = 0, forest_seconds = 0, write_seconds = 0;
+  double quantize_seconds = 0, graph_seconds = 0, forest_seconds = 0, streams_seconds = 0;
 };
 
 // Encodes `count` points given as interleaved x,y,z doubles.  All coordinates must
