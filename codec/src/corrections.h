@@ -79,6 +79,16 @@ inline int32_t& component(Vec3i& v, int i) { return i == 0 ? v.x : i == 1 ? v.y 
 inline uint64_t magnitude(int32_t v) { return v < 0 ? uint64_t(-int64_t(v)) : uint64_t(v); }
 }  // namespace frame
 
+// A cut-off for the encoder's pricing: the bits a correction costs will have
+// `first` and then `then_end` added (in that order, in float) and be compared with
+// `best`.  A cost may stop as soon as that sum is sure to reach `best`, and return
+// its partial sum, which then reaches it too (adding bits that are never negative
+// cannot lower a float sum).  The default never stops.
+struct CostCutoff {
+  float first = 0, then_end = 0, best = INFINITY;
+  bool reached(float bits) const { return bits + first + then_end >= best; }
+};
+
 // The axial coder works in a signed permutation of the grid axes fixed by the
 // context: first the axis closest to the estimated normal, signed along the normal
 // (a curved surface bends the forward prediction to one side of it), then the other
@@ -96,7 +106,7 @@ class AxialCoder {
   frame::AxisFrame frame_of(const CorrectionContext& ctx) const {
     return rich_ ? frame::axis_frame(ctx) : frame::kGridAxes;
   }
-  float cost(const frame::AxisFrame& f, const CorrectionContext& ctx, Vec3i c) const;
+  float cost(const frame::AxisFrame& f, const CorrectionContext& ctx, Vec3i c, const CostCutoff& cut = {}) const;
 
  private:
   bool rich_;
@@ -110,7 +120,7 @@ class RadialCoder {
   Vec3i decode(RangeDecoder& rc, const CorrectionContext& ctx);
   float cost(const CorrectionContext& ctx, Vec3i c) const;
   // The same, with the escape's axial frame given (AxialCoder::frame_of).
-  float cost(const frame::AxisFrame& f, const CorrectionContext& ctx, Vec3i c) const;
+  float cost(const frame::AxisFrame& f, const CorrectionContext& ctx, Vec3i c, const CostCutoff& cut = {}) const;
   const AxialCoder& escape() const { return escape_; }
 
  private:

@@ -220,6 +220,10 @@ class CellSearch {
           while (end < g.cell_key.size() && g.cell_key[end] <= first + 2) ++end;
           runs_[3 * dx + dy] = {g.cell_start[at], g.cell_start[end]};
         }
+      // The point's own column of cells first: its nearest are mostly there, so the
+      // list fills with close points early and fewer later ones get inserted.  (The
+      // result does not depend on the order: keys are unique.)
+      std::swap(runs_[0], runs_[4]);
     }
     CellSearch& s_;
     size_t cursor_[9];

@@ -205,6 +205,10 @@ class StreamWriter {
       first[p] = m_->symbols.cost(own, kListStart, p);
       then_end[p] = m_->symbols.cost(own, p, kTerminator);
     }
+    // A lone child's prices are not needed again, so each may stop once it cannot
+    // win (CostCutoff: the same choice, in about half the pricing).  A list of
+    // several re-prices its children below and needs every price in full.
+    const bool lone = kids_.size() == 1;
     for (size_t i = 0; i < kids_.size(); ++i) {
       Predictor best = kForward;
       float best_bits = INFINITY;
@@ -212,7 +216,8 @@ class StreamWriter {
         CorrectionContext ctx = base;
         ctx.predictor = p;
         const Vec3i c = plan_.edge[kids_[i]] - pr.p[p];
-        corr_bits_[i][p] = radial_ ? m_->radial.cost(f, ctx, c) : m_->axial.cost(f, ctx, c);
+        const CostCutoff cut = lone ? CostCutoff{first[p], then_end[p], best_bits} : CostCutoff{};
+        corr_bits_[i][p] = radial_ ? m_->radial.cost(f, ctx, c, cut) : m_->axial.cost(f, ctx, c, cut);
         const float b = corr_bits_[i][p] + first[p] + then_end[p];
         if (b < best_bits) { best_bits = b; best = p; }
       }

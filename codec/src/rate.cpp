@@ -37,13 +37,14 @@ float shell_bits(uint32_t r) {
 }
 }  // namespace
 
-float AxialCoder::cost(const frame::AxisFrame& f, const CorrectionContext& ctx, Vec3i c) const {
+float AxialCoder::cost(const frame::AxisFrame& f, const CorrectionContext& ctx, Vec3i c, const CostCutoff& cut) const {
   uint8_t cls = rich_ ? ctx.parent_class : 0;
   uint64_t sum = 0;
   float bits = 0;
   for (int k = 0; k < 3; ++k) {
     int32_t v = frame::component(c, f.axis[k]) * f.sign[k];
     bits += model_[ctx.predictor][k][cls].cost(v);
+    if (k < 2 && cut.reached(bits)) return bits;
     sum += frame::magnitude(v);
     cls = rich_ ? magnitude_class(sum) : 0;
   }
@@ -52,9 +53,10 @@ float AxialCoder::cost(const frame::AxisFrame& f, const CorrectionContext& ctx, 
 
 float RadialCoder::cost(const CorrectionContext& ctx, Vec3i c) const { return cost(escape_.frame_of(ctx), ctx, c); }
 
-float RadialCoder::cost(const frame::AxisFrame& f, const CorrectionContext& ctx, Vec3i c) const {
+float RadialCoder::cost(const frame::AxisFrame& f, const CorrectionContext& ctx, Vec3i c, const CostCutoff& cut) const {
   uint32_t r = rounded_length(c);
   float bits = length_[ctx.predictor][rich_ ? ctx.parent_class : 0].cost(r);
+  if (cut.reached(bits)) return bits;
   if (r > uint32_t(kRadialMaxShell)) return bits + escape_.cost(f, ctx, c);
   return bits + shell_bits(r);
 }
