@@ -10,6 +10,11 @@ target_link_libraries(ptz_io PUBLIC ${LZF_LIBRARY})
 target_compile_options(ptz_io PRIVATE -Wall -Wextra)
 
 add_executable(ptz main.cpp files.cpp cmd_encode.cpp cmd_decode.cpp cmd_info.cpp cmd_bench.cpp)
+# The tool's operator new, which maps large blocks in huge pages (see the file);
+# the sanitizers' runtimes replace that operator themselves.
+if(NOT PTZ_SANITIZE)
+  target_sources(ptz PRIVATE huge_pages.cpp)
+endif()
 target_link_libraries(ptz PRIVATE ptz_encode ptz_io)
 find_package(Threads REQUIRED)
 target_link_libraries(ptz PRIVATE Threads::Threads)

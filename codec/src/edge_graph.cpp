@@ -412,20 +412,28 @@ void minimum_spanning_forest(const std::vector<Vec3i>& pts, const EdgeGraph& g, 
     uint32_t lo = std::min(a, b), hi = std::max(a, b), lo2 = std::min(a2, b2), hi2 = std::max(a2, b2);
     return lo != lo2 ? lo < lo2 : hi < hi2;
   };
+  // The vertices that may still have an edge out of their tree, in index order: one
+  // whose edges all lie inside its tree never has one again (trees only grow), so
+  // each round drops those, and the late rounds visit only the trees' borders.
+  std::vector<uint32_t> active(n);
+  std::iota(active.begin(), active.end(), 0u);
   for (bool merged = true; merged;) {
     merged = false;
     std::fill(best_len.begin(), best_len.end(), INT64_MAX);
-    for (uint32_t v = 0; v < n; ++v) {
+    size_t kept = 0;
+    for (const uint32_t v : active) {
       const uint32_t rv = sets.find(v);
       uint32_t& c = cursor[v];
       while (c < g.offsets[v + 1] && sets.find(g.adjacency[c]) == rv) ++c;
       if (c == g.offsets[v + 1]) continue;
+      active[kept++] = v;
       const uint32_t w = g.adjacency[c];
       const int64_t l = norm2(pts[w] - pts[v]);
       if (best_len[rv] == INT64_MAX || better(l, v, w, best_len[rv], best_a[rv], best_b[rv])) {
         best_len[rv] = l; best_a[rv] = v; best_b[rv] = w;
       }
     }
+    active.resize(kept);
     for (uint32_t r = 0; r < n; ++r) {
       if (best_len[r] == INT64_MAX) continue;
       uint32_t ra = sets.find(best_a[r]), rb = sets.find(best_b[r]);

@@ -1,0 +1,82 @@
+// Large allocations in transparent huge pages (the ptz tool only; not the library).
+//
+// Encoding touches tens of megabytes of fresh memory, and on a virtual machine
+// every page fault is costly: faulting the encoder's memory in 4 KiB pages took a
+// fifth or more of its time on this machine (measured with glibc's own version of
+// this, the glibc.malloc.hugetlb=1 tunable: igea 7,600 faults -> 2,800 and 0.33 ->
+// 0.26 s; the Kinect frame 13,400 -> 3,700 and 0.52 -> 0.44 s).  Linux's default
+// THP mode, "madvise", backs a range with 2 MiB pages only where madvise
+// (MADV_HUGEPAGE) marked it, and a 2 MiB page needs a 2 MiB-aligned range, which
+// malloc's blocks seldom contain.  A program cannot set glibc's tunable for itself,
+// so the tool replaces the global operator new and delete: blocks of 1 MiB and
+// more are mapped on their own, 2 MiB-aligned and marked; smaller ones come from
+// malloc.  The codec library is unchanged: it only calls operator new.  Where THP
+// is off, the advice is ignored and the blocks are plain mappings.
+//
+// Every block starts with a header saying which kind it is, so that operator
+// delete, which every block returns through, frees it the right way.  (The
+// sanitizer builds leave this file out: their runtimes replace these operators.)
+#include <sys/mman.h>
+
+#include <cstdint>
+#include <cstdlib>
+#include <new>
+
+namespace {
+
+constexpr std::size_t kHugePage = std::size_t(2) << 20;
+constexpr std::size_t kMapFrom = std::size_t(1) << 20;
+constexpr std::size_t kHeader = 16;  // keeps the 16-byte alignment operator new promises
+constexpr std::uint64_t kMapped = 0x70747a6d61707065;  // "ptzmappe"; anything else is malloc's
+
+struct Header {
+  std::uint64_t kind;
+  std::uint64_t mapped_bytes;  // the mapping's length, for munmap
+};
+static_assert(sizeof(Header) == kHeader, "header size");
+
+// A mapping of whole huge pages holding n bytes after the header, at a 2 MiB
+// boundary: map one huge page more than needed and unmap the slack either side.
+void* map_aligned(std::size_t n) {
+  if (n > SIZE_MAX - kHeader - 2 * kHugePage) return nullptr;
+  const std::size_t bytes = (n + kHeader + kHugePage - 1) & ~(kHugePage - 1);
+  void* raw = mmap(nullptr, bytes + kHugePage, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+  if (raw == MAP_FAILED) return nullptr;
+  const std::uintptr_t start = std::uintptr_t(raw), aligned = (start + kHugePage - 1) & ~std::uintptr_t(kHugePage - 1);
+  if (aligned > start) munmap(raw, aligned - start);
+  const std::uintptr_t tail = aligned + bytes, end = start + bytes + kHugePage;
+  if (end > tail) munmap(reinterpret_cast<void*>(tail), end - tail);
+  void* p = reinterpret_cast<void*>(aligned);
+  madvise(p, bytes, MADV_HUGEPAGE);  // advice only: its failure changes nothing
+  *static_cast<Header*>(p) = {kMapped, bytes};
+  return static_cast<char*>(p) + kHeader;
+}
+
+void* allocate(std::size_t n) {
+  if (n >= kMapFrom) {
+    if (void* p = map_aligned(n)) return p;
+  }
+  if (n > SIZE_MAX - kHeader) throw std::bad_alloc();
+  void* raw = std::malloc(n + kHeader);
+  if (!raw) throw std::bad_alloc();
+  *static_cast<Header*>(raw) = {0, 0};
+  return static_cast<char*>(raw) + kHeader;
+}
+
+void release(void* p) noexcept {
+  if (!p) return;
+  Header* h = reinterpret_cast<Header*>(static_cast<char*>(p) - kHeader);
+  if (h->kind == kMapped) munmap(h, h->mapped_bytes);
+  else std::free(h);
+}
+
+}  // namespace
+
+// The plain forms.  The standard library's nothrow, array and sized forms call
+// these; the aligned (std::align_val_t) forms are left as they are, in pairs.
+void* operator new(std::size_t n) { return allocate(n); }
+void* operator new[](std::size_t n) { return allocate(n); }
+void operator delete(void* p) noexcept { release(p); }
+void operator delete[](void* p) noexcept { release(p); }
+void operator delete(void* p, std::size_t) noexcept { release(p); }
+void operator delete[](void* p, std::size_t) noexcept { release(p); }
