@@ -16,6 +16,7 @@
 // Every block starts with a header saying which kind it is, so that operator
 // delete, which every block returns through, frees it the right way.  (The
 // sanitizer builds leave this file out: their runtimes replace these operators.)
+#include <malloc.h>
 #include <sys/mman.h>
 
 #include <cstdint>
@@ -51,6 +52,16 @@ void* map_aligned(std::size_t n) {
   *static_cast<Header*>(p) = {kMapped, bytes};
   return static_cast<char*>(p) + kHeader;
 }
+
+// Smaller blocks come from malloc, tuned to keep and reuse what is freed: by
+// default glibc maps each block over 128 KiB on its own, faulted in afresh each
+// time, and hands freed heap over 128 KiB back to the system.  (igea: the
+// remaining 4,000 faults -> 2,150, encoding about 9% faster, 0.7 MB more resident.)
+const bool kMallocTuned = [] {
+  mallopt(M_MMAP_THRESHOLD, int(kMapFrom));  // blocks from kMapFrom are mapped here instead
+  mallopt(M_TRIM_THRESHOLD, 256 << 20);
+  return true;
+}();
 
 void* allocate(std::size_t n) {
   if (n >= kMapFrom) {
