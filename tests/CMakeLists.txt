@@ -1,5 +1,12 @@
 include(Catch)
 file(GLOB PTZ_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+# The tool's allocator runs under every test, except with the sanitizers, whose
+# runtimes replace operator new themselves.
+if(PTZ_SANITIZE)
+  list(FILTER PTZ_TEST_SOURCES EXCLUDE REGEX "test_huge_pages\\.cpp$")
+else()
+  list(APPEND PTZ_TEST_SOURCES ${CMAKE_SOURCE_DIR}/native/huge_pages.cpp)
+endif()
 add_executable(ptz_tests ${PTZ_TEST_SOURCES})
 target_link_libraries(ptz_tests PRIVATE ptz_encode ptz_io Catch2::Catch2WithMain)
 target_include_directories(ptz_tests PRIVATE ${CMAKE_SOURCE_DIR}/codec/src)
