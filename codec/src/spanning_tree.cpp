@@ -86,12 +86,14 @@ class CandidateHeap {
 //
 // All edges leaving one vertex u share d_u and its left turn, so those are taken
 // once per u; and the logarithm of a miss of sqrt(m) (or penalty + sqrt(m)) grid
-// steps is looked up for small m.  The table holds exactly what the formula
-// computes, so the costs, and therefore the tree, are bit for bit the same.
+// steps is looked up for small m, and so are the square roots.  The tables hold
+// exactly what the formula computes, so the costs, and the tree, are bit for bit
+// the same.
 class EdgeCost {
  public:
   explicit EdgeCost(const TreeCost& c) : penalty_(c.lateral_penalty), base_factor_(c.base_factor) {
     for (int m = 0; m < kTable; ++m) {
+      root_[m] = std::sqrt(double(m));
       forward_log_[m] = std::log(std::sqrt(double(m)) + 1.0);
       lateral_log_[m] = std::log(penalty_ + std::sqrt(double(m)) + 1.0);
     }
@@ -107,9 +109,9 @@ class EdgeCost {
   double operator()(Vec3i d) const {
     const int64_t forward = norm2(d - parent_edge_);
     const int64_t lateral = std::min(norm2(d - left_), norm2(d + left_));
-    const double length = std::sqrt(double(norm2(d)));
-    const double miss_forward = std::sqrt(double(forward));
-    const double miss_lateral = penalty_ + std::sqrt(double(lateral));
+    const double length = root(norm2(d));
+    const double miss_forward = root(forward);
+    const double miss_lateral = penalty_ + root(lateral);
     double log_miss;
     if (miss_forward <= miss_lateral)  // std::min keeps the first of equals
       log_miss = forward < kTable ? forward_log_[forward] : std::log(miss_forward + 1.0);
@@ -124,9 +126,12 @@ class EdgeCost {
 
  private:
   static constexpr int kTable = 1024;
+  // sqrt(m), from the table for small m (std::sqrt is correctly rounded, so the
+  // table holds the very same values).
+  double root(int64_t m) const { return m < kTable ? root_[m] : std::sqrt(double(m)); }
   double penalty_, base_factor_;
   Vec3i parent_edge_, left_;
-  double forward_log_[kTable], lateral_log_[kTable];
+  double root_[kTable], forward_log_[kTable], lateral_log_[kTable];
 };
 
 class TreeBuilder {
