@@ -39,7 +39,7 @@ int main(int argc, char** argv) {
         for (char& ch : name) ch = char(std::tolower(static_cast<unsigned char>(ch)));
         enc.coder = coders.at(name);
       });
-  e->add_option("--effort", enc.effort, "1: one spanning tree (default); 2: four tree costs, smallest kept (about 2x slower)")
+  e->add_option("--effort", enc.effort, "1: one spanning tree (default); 2: four tree costs, smallest kept (about 2.5x slower)")
       ->check(CLI::Range(1, 2));
   e->add_option("-j,--threads", enc.threads, "Files encoded in parallel (default: one per core)")
       ->check(CLI::Range(0, 256));
