@@ -16,12 +16,15 @@
 // Every block starts with a header saying which kind it is, so that operator
 // delete, which every block returns through, frees it the right way.  (The
 // sanitizer builds leave this file out: their runtimes replace these operators.)
+#include <cstdint>
+#include <cstdlib>  // first: it defines __GLIBC__
+#include <new>
+
+// Linux with glibc only (madvise's MADV_HUGEPAGE, mallopt); elsewhere the tool
+// keeps the standard operators.
+#if defined(__linux__) && defined(__GLIBC__)
 #include <malloc.h>
 #include <sys/mman.h>
-
-#include <cstdint>
-#include <cstdlib>
-#include <new>
 
 namespace {
 
@@ -91,3 +94,5 @@ void operator delete(void* p) noexcept { release(p); }
 void operator delete[](void* p) noexcept { release(p); }
 void operator delete(void* p, std::size_t) noexcept { release(p); }
 void operator delete[](void* p, std::size_t) noexcept { release(p); }
+
+#endif  // __linux__ && __GLIBC__

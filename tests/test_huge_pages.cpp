@@ -13,6 +13,7 @@ constexpr std::uintptr_t kHugePage = std::uintptr_t(2) << 20;
 constexpr std::size_t kHeader = 16;
 }  // namespace
 
+#if defined(__linux__) && defined(__GLIBC__)  // where native/huge_pages.cpp replaces the operators
 TEST_CASE("allocator: blocks of 1 MiB and more start one header past a 2 MiB boundary", "[huge_pages]") {
   for (std::size_t n : {std::size_t(1) << 20, (std::size_t(4) << 20) + 123, std::size_t(9) << 20}) {
     char* p = static_cast<char*>(::operator new(n));
@@ -22,6 +23,7 @@ TEST_CASE("allocator: blocks of 1 MiB and more start one header past a 2 MiB bou
     ::operator delete(p);
   }
 }
+#endif
 
 TEST_CASE("allocator: small blocks keep the 16-byte alignment and their contents", "[huge_pages]") {
   std::vector<char*> blocks;
