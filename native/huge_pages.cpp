@@ -1,17 +1,18 @@
 // Large allocations in transparent huge pages (the ptz tool only; not the library).
 //
 // Encoding touches tens of megabytes of fresh memory, and on a virtual machine
-// every page fault is costly: faulting the encoder's memory in 4 KiB pages took a
-// fifth or more of its time on this machine (measured with glibc's own version of
-// this, the glibc.malloc.hugetlb=1 tunable: igea 7,600 faults -> 2,800 and 0.33 ->
-// 0.26 s; the Kinect frame 13,400 -> 3,700 and 0.52 -> 0.44 s).  Linux's default
-// THP mode, "madvise", backs a range with 2 MiB pages only where madvise
-// (MADV_HUGEPAGE) marked it, and a 2 MiB page needs a 2 MiB-aligned range, which
-// malloc's blocks seldom contain.  A program cannot set glibc's tunable for itself,
-// so the tool replaces the global operator new and delete: blocks of 1 MiB and
-// more are mapped on their own, 2 MiB-aligned and marked; smaller ones come from
-// malloc.  The codec library is unchanged: it only calls operator new.  Where THP
-// is off, the advice is ignored and the blocks are plain mappings.
+// every page fault is costly.  Measured on this project's machine, igea, eight
+// interleaved runs each: 7,600 page faults and 0.335 s per encode before, 2,150
+// faults and 0.24 s with this file; at 16 M points, where TLB misses add to the
+// faults, 18.7 s against 45.  Linux's default THP mode, "madvise", backs a range
+// with 2 MiB pages only where madvise(MADV_HUGEPAGE) marked it, and a 2 MiB page
+// needs a 2 MiB-aligned range, which malloc's blocks seldom contain.  glibc's
+// glibc.malloc.hugetlb=1 tunable does much the same (2,800 faults on igea), but a
+// program cannot set a tunable for itself, so the tool replaces the global
+// operator new and delete: blocks of 1 MiB and more are mapped on their own,
+// 2 MiB-aligned and marked; smaller ones come from malloc, tuned below.  The codec
+// library is unchanged: it only calls operator new.  Where THP is off, the advice
+// is ignored and the blocks are plain mappings.
 //
 // Every block starts with a header saying which kind it is, so that operator
 // delete, which every block returns through, frees it the right way.  (The
