@@ -3,7 +3,8 @@
 // Encoding touches tens of megabytes of fresh memory, and on a virtual machine
 // every page fault is costly.  Measured on this project's machine, igea, eight
 // interleaved runs each: 7,600 page faults and 0.335 s per encode before, 2,150
-// faults and 0.24 s with this file; at 16 M points, where TLB misses add to the
+// faults and 0.24 s with this file (and encoder changes of the same hour that
+// removed 8% of its instructions); at 16 M points, where TLB misses add to the
 // faults, 18.7 s against 45.  Linux's default THP mode, "madvise", backs a range
 // with 2 MiB pages only where madvise(MADV_HUGEPAGE) marked it, and a 2 MiB page
 // needs a 2 MiB-aligned range, which malloc's blocks seldom contain.  glibc's
