@@ -21,6 +21,11 @@ set(PTZ_ENCODE_SOURCES
 add_library(ptz_decode STATIC ${PTZ_DECODE_SOURCES})
 target_include_directories(ptz_decode PUBLIC include PRIVATE src)
 target_compile_options(ptz_decode PRIVATE ${PTZ_DETERMINISTIC_FLAGS} -Wall -Wextra)
+if(NOT EMSCRIPTEN)
+  # Natively, the chunks of a file may decode on threads (DecodeLimits::threads).
+  find_package(Threads REQUIRED)
+  target_link_libraries(ptz_decode PUBLIC Threads::Threads)
+endif()
 
 if(NOT EMSCRIPTEN)
   find_path(NANOFLANN_INCLUDE_DIR nanoflann.hpp REQUIRED)

@@ -60,6 +60,7 @@ void encode_one(const EncodeArgs& a, uint64_t memory_limit, int candidate_thread
   opt.bits = a.bits;
   opt.coder = a.coder;
   opt.effort = a.effort;
+  opt.chunk_points = a.chunk_points;
   opt.max_memory = memory_limit;
   opt.threads = candidate_threads;
   std::vector<uint8_t> out;
@@ -88,10 +89,10 @@ std::string details(const Job& j) {
   const double n = double(s.points);
   char buf[512];
   std::snprintf(buf, sizeof buf,
-                "  unique %llu, parts %llu, L %.1f, predictors B %.1f%% L %.1f%% R %.1f%% F %.1f%%, correction %.2f,"
+                "  unique %llu, chunks %u, parts %llu, L %.1f, predictors B %.1f%% L %.1f%% R %.1f%% F %.1f%%, correction %.2f,"
                 " tree %.2f + geometry %.2f + duplicates %.2f bpp, axial %s, radial %s;"
                 " seconds: quantise %.3f, graph %.3f, forest %.3f, streams %.3f",
-                (unsigned long long)s.unique_points, (unsigned long long)s.parts, s.max_L,
+                (unsigned long long)s.unique_points, s.chunks, (unsigned long long)s.parts, s.max_L,
                 100.0 * s.predictors[0] / n, 100.0 * s.predictors[1] / n, 100.0 * s.predictors[2] / n,
                 100.0 * s.predictors[3] / n, s.mean_correction, 8.0 * s.tree_bytes / n, 8.0 * s.geometry_bytes / n,
                 8.0 * s.duplicate_bytes / n, s.axial_bytes ? human_bytes(s.axial_bytes).c_str() : "-",
@@ -111,6 +112,7 @@ void json_job(Json& js, const Job& j) {
     const EncodeStats& s = j.stats;
     js.field("points", s.points);
     js.field("unique_points", s.unique_points);
+    js.field("chunks", uint64_t(s.chunks));
     js.field("parts", s.parts);
     js.field("bytes", uint64_t(s.total_bytes));
     js.field("bpp", 8.0 * s.total_bytes / double(s.points));

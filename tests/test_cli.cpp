@@ -91,6 +91,31 @@ TEST_CASE("cli: a good file encodes, decodes and describes itself", "[cli]") {
   CHECK(ptz("info " + quote(t.at("g.ptz"))).exit == 0);
 }
 
+TEST_CASE("cli: --chunk-points cuts a cloud into chunks that info reports and decode joins", "[cli]") {
+  TempDir t;
+  std::string in = t.file("g.xyz", grid_xyz(40));  // 1,600 points
+  REQUIRE(ptz("encode -q --chunk-points 500 " + quote(in) + " -o " + quote(t.at("c.ptz"))).exit == 0);
+  REQUIRE(ptz("encode -q " + quote(in) + " -o " + quote(t.at("one.ptz"))).exit == 0);
+  CHECK(ptz_stdout("info " + quote(t.at("c.ptz"))).find("4 chunks") != std::string::npos);
+  CHECK(ptz_stdout("info --json " + quote(t.at("c.ptz"))).find("\"chunks\":4") != std::string::npos);
+  CHECK(ptz_stdout("info " + quote(t.at("one.ptz"))).find("1 chunk)") != std::string::npos);
+  CHECK(ptz_stdout("encode --json -f --chunk-points 500 " + quote(in) + " -o " + quote(t.at("c.ptz")))
+            .find("\"chunks\":4") != std::string::npos);
+  // The same points either way (as sorted raw grids).
+  REQUIRE(ptz("decode -q " + quote(t.at("c.ptz")) + " --raw-grid " + quote(t.at("c.bin"))).exit == 0);
+  REQUIRE(ptz("decode -q " + quote(t.at("one.ptz")) + " --raw-grid " + quote(t.at("one.bin"))).exit == 0);
+  auto sorted_points = [](const std::string& raw) {
+    std::vector<std::string> pts;
+    for (size_t i = 0; i + 12 <= raw.size(); i += 12) pts.push_back(raw.substr(i, 12));
+    std::sort(pts.begin(), pts.end());
+    return pts;
+  };
+  const auto a = sorted_points(slurp(t.at("c.bin"))), b = sorted_points(slurp(t.at("one.bin")));
+  CHECK(a.size() == 1600);
+  CHECK(a == b);
+  CHECK(ptz("encode --chunk-points 0 " + quote(in) + " -o " + quote(t.at("z.ptz"))).exit == 1);
+}
+
 TEST_CASE("cli: unreadable inputs fail with one line and exit 2", "[cli]") {
   TempDir t;
   struct Case { const char* name; std::string body; const char* says; };

@@ -110,6 +110,7 @@ Status read_container(const uint8_t* data, size_t size, FileLayout& L) {
     return Status::error("corrupt .ptz file: stream sizes do not match the file size");
   h.unique_points = unique;
   h.parts = parts;
+  h.chunks = nchunks;
   h.file_bytes = size;
   return Status::success();
 }

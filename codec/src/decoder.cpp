@@ -6,10 +6,13 @@
 #include <algorithm>
 #include <cmath>
 #include <memory>
+#include <new>
+#include <stdexcept>
 
 #include "chunk_models.h"
 #include "container.h"
 #include "normals.h"
+#include "parallel.h"
 #include "predictors.h"
 #include "ptz/ptz.h"
 
@@ -188,6 +191,60 @@ class ChunkDecoder {
   uint32_t prev_extra_ = 0;
 };
 
+// One chunk's points, appended to `q`.  The models are large (about 140 KB): they
+// are kept off the stack, which is small in WebAssembly builds.
+Status decode_chunk(const ChunkEntry& c, const uint8_t* payload, const Header& h, std::vector<uint32_t>& q,
+                    DecodeStats* stats) {
+  // As in decode(): room for what the chunk's bytes make plausible.
+  const uint64_t bytes = uint64_t(c.tree_bytes) + c.geometry_bytes + c.duplicate_bytes;
+  q.reserve(q.size() + size_t(std::min<uint64_t>(c.points, bytes * 64)) * 3);
+  auto dec = std::make_unique<ChunkDecoder>(c, payload, h.coder, h.contexts, h.bits, q, stats);
+  return dec->run();
+}
+
+#ifdef __EMSCRIPTEN__
+constexpr bool kSingleThreaded = true;  // no threads in the WebAssembly build
+Status decode_chunks_in_parallel(const FileLayout&, const uint8_t*, int, std::vector<uint32_t>&, DecodeStats*) {
+  return Status::error("unreachable");
+}
+#else
+constexpr bool kSingleThreaded = false;
+// Each chunk into a buffer of its own, on up to `threads` threads, then all of them
+// into `q` in chunk order; the first failing chunk's error is the result.
+Status decode_chunks_in_parallel(const FileLayout& layout, const uint8_t* payload, int threads,
+                                 std::vector<uint32_t>& q, DecodeStats* stats) {
+  const size_t n = layout.chunks.size();
+  std::vector<const uint8_t*> start(n);
+  for (size_t i = 0; i < n; ++i) {
+    start[i] = payload;
+    const ChunkEntry& c = layout.chunks[i];
+    payload += size_t(c.tree_bytes) + c.geometry_bytes + c.duplicate_bytes;
+  }
+  std::vector<std::vector<uint32_t>> parts(n);
+  std::vector<Status> status(n, Status::success());
+  std::vector<DecodeStats> part_stats(n);
+  std::vector<size_t> all(n);
+  for (size_t i = 0; i < n; ++i) all[i] = i;
+  try {  // no exception leaves the library: a thread that cannot start, or memory
+    parallel_for_each(all, threads, [&](size_t i) {
+      status[i] = decode_chunk(layout.chunks[i], start[i], layout.header, parts[i], stats ? &part_stats[i] : nullptr);
+    });
+  } catch (const std::bad_alloc&) {
+    return Status::error("out of memory while decoding");
+  } catch (const std::exception& e) {
+    return Status::error(std::string("could not decode on threads: ") + e.what());
+  }
+  for (size_t i = 0; i < n; ++i) {
+    if (!status[i].ok()) return status[i];
+    q.insert(q.end(), parts[i].begin(), parts[i].end());
+    std::vector<uint32_t>().swap(parts[i]);
+    if (stats)
+      for (int p = 0; p < 4; ++p) stats->predictors[p] += part_stats[i].predictors[p];
+  }
+  return Status::success();
+}
+#endif
+
 }  // namespace
 
 Status read_header(const uint8_t* data, size_t size, Header& out) {
@@ -220,12 +277,13 @@ Status decode(const uint8_t* data, size_t size, Cloud& out, const DecodeLimits& 
   q.reserve(size_t(std::min<uint64_t>(h.points, uint64_t(size) * 64)) * 3);
   if (stats) *stats = DecodeStats{};
   const uint8_t* payload = data + layout.payload_offset;
-  for (const ChunkEntry& c : layout.chunks) {
-    // The models are large (about 140 KB): keep them off the stack, which is small in
-    // WebAssembly builds.
-    auto dec = std::make_unique<ChunkDecoder>(c, payload, h.coder, h.contexts, h.bits, q, stats);
-    if (Status s = dec->run(); !s.ok()) return s;
-    payload += size_t(c.tree_bytes) + c.geometry_bytes + c.duplicate_bytes;
+  if (layout.chunks.size() > 1 && limits.threads > 1 && !kSingleThreaded) {
+    if (Status s = decode_chunks_in_parallel(layout, payload, limits.threads, q, stats); !s.ok()) return s;
+  } else {
+    for (const ChunkEntry& c : layout.chunks) {
+      if (Status s = decode_chunk(c, payload, h, q, stats); !s.ok()) return s;
+      payload += size_t(c.tree_bytes) + c.geometry_bytes + c.duplicate_bytes;
+    }
   }
   out.header = h;
   out.q = std::move(q);

@@ -311,15 +311,18 @@ size_t extrapolated_bytes(size_t at_half, size_t at_prefix, size_t half, size_t 
 // Every candidate the options allow (of a large cloud, the better context set of
 // each coder), written on up to `threads` threads.  The choice does not depend on
 // the thread count.
-std::vector<Candidate> write_candidates(const UniquePoints& u, const Plan& plan, const EncodeOptions& opt, int bits) {
+// `only`, if given, is the one context set to write (a chunk after the first
+// follows the first chunk's choice: the header holds one for the whole file).
+std::vector<Candidate> write_candidates(const UniquePoints& u, const Plan& plan, const EncodeOptions& opt, int bits,
+                                        const ContextSet* only) {
   std::vector<Candidate> all;
   for (Coder c : {Coder::axial, Coder::radial})
     for (ContextSet cs : {ContextSet::simple, ContextSet::rich})
-      if (opt.coder == Coder::automatic || opt.coder == c) all.push_back({c, cs, {}, {}, 0});
+      if ((opt.coder == Coder::automatic || opt.coder == c) && (!only || *only == cs)) all.push_back({c, cs, {}, {}, 0});
   const size_t n = u.points.size();
   std::vector<std::unique_ptr<StreamWriter>> writers(all.size());
   std::vector<size_t> kept;
-  if (n <= kSettleContextsAbove) {
+  if (n <= kSettleContextsAbove || only) {
     for (size_t i = 0; i < all.size(); ++i) kept.push_back(i);
   } else {
     const size_t half = n / 16, prefix = n / 8;
@@ -365,6 +368,106 @@ std::vector<TreeCost> tree_costs(int effort, int bits) {
   return costs;
 }
 
+// One chunk's encoding: the smallest candidate over the tree costs the effort level
+// allows, its table entry, and the best stream bytes of each coder (0: not tried).
+struct ChunkCode {
+  Candidate kept;
+  ChunkEntry entry;
+  size_t axial = 0, radial = 0;
+};
+
+// Steps 2 to 6 for one chunk's unique points.  `st` receives its parts, L and
+// stage times.  The graph is built once; each tree cost gives a forest and its
+// candidate encodings, and the smallest over all of them is kept.
+void encode_chunk(const UniquePoints& u, const EncodeOptions& opt, int bits, const ContextSet* contexts,
+                  ChunkCode& out, EncodeStats& st) {
+  using Clock = std::chrono::steady_clock;
+  Clock::time_point mark = Clock::now();
+  auto lap = [&mark](double& seconds) {
+    const Clock::time_point now = Clock::now();
+    seconds += std::chrono::duration<double>(now - mark).count();
+    mark = now;
+  };
+  EdgeGraph graph = build_edge_graph(u.points, kNeighbours, std::max(1, opt.threads));
+  lap(st.graph_seconds);
+  st.parts = graph.part_root.size();
+  for (double l : graph.part_L) st.max_L = std::max(st.max_L, l);
+  Candidate& kept = out.kept;
+  const std::vector<TreeCost> costs = tree_costs(opt.effort, bits);
+  for (size_t t = 0; t < costs.size(); ++t) {
+    Plan plan;
+    {
+      SpanningForest forest = build_spanning_forest(u.points, graph, costs[t]);
+      edges_and_normals(forest, plan);
+      child_lists(forest, graph.part_root, plan);
+    }
+    lap(st.forest_seconds);
+    // The last forest is built: the graph's memory goes before the candidates'
+    // comes (the peak per point stays that of one forest and its candidates).
+    if (t + 1 == costs.size()) graph = EdgeGraph{};
+    std::vector<Candidate> candidates = write_candidates(u, plan, opt, bits, contexts);
+    lap(st.streams_seconds);
+    size_t b = 0, axial = 0, radial = 0;
+    for (size_t i = 0; i < candidates.size(); ++i) {
+      const size_t size = candidates[i].bytes();
+      if (size < candidates[b].bytes()) b = i;
+      size_t& per_coder = candidates[i].coder == Coder::axial ? axial : radial;
+      if (!per_coder || size < per_coder) per_coder = size;
+    }
+    if (kept.streams.empty() || candidates[b].bytes() < kept.bytes()) {
+      kept = std::move(candidates[b]);
+      out.axial = axial;
+      out.radial = radial;
+    }
+  }
+  ChunkEntry& e = out.entry;
+  e.unique_points = u.points.size();
+  e.points = e.unique_points;
+  for (uint32_t x : u.extra) e.points += x;
+  e.parts = uint32_t(st.parts);
+  e.max_L = float(st.max_L);
+  e.tree_bytes = uint32_t(kept.streams[0].size());
+  e.geometry_bytes = uint32_t(kept.streams[1].size());
+  e.duplicate_bytes = uint32_t(kept.streams[2].size());
+}
+
+// The unique points cut across their longest axis into `count` slabs of about
+// equal size (points of one coordinate stay together, so a slab may come out
+// empty, and is dropped), each in the (x, y, z) order of `u`.
+std::vector<UniquePoints> split_into_slabs(const UniquePoints& u, size_t count, int bits) {
+  Vec3i lo = u.points[0], hi = u.points[0];
+  for (const Vec3i& p : u.points)
+    for (int a = 0; a < 3; ++a) {
+      (&lo.x)[a] = std::min((&lo.x)[a], (&p.x)[a]);
+      (&hi.x)[a] = std::max((&hi.x)[a], (&p.x)[a]);
+    }
+  int axis = 0;
+  for (int a = 1; a < 3; ++a)
+    if ((&hi.x)[a] - (&lo.x)[a] > (&hi.x)[axis] - (&lo.x)[axis]) axis = a;
+  // Cut k starts at the smallest coordinate with at least k n / count points below it.
+  std::vector<uint64_t> below(size_t(1) << bits, 0);  // points with each coordinate, then below it
+  for (const Vec3i& p : u.points) ++below[size_t((&p.x)[axis])];
+  uint64_t sum = 0;
+  for (uint64_t& b : below) { const uint64_t here = b; b = sum; sum += here; }
+  const uint64_t n = u.points.size();
+  std::vector<int32_t> cut;  // first coordinate of slabs 1 .. count - 1
+  for (size_t k = 1, v = 0; k < count; ++k) {
+    while (v < below.size() && below[v] * count < k * n) ++v;
+    cut.push_back(int32_t(v));
+  }
+  std::vector<UniquePoints> slabs(count);
+  for (size_t i = 0; i < n; ++i) {
+    const int32_t c = (&u.points[i].x)[axis];
+    UniquePoints& s = slabs[size_t(std::upper_bound(cut.begin(), cut.end(), c) - cut.begin())];
+    s.points.push_back(u.points[i]);
+    s.extra.push_back(u.extra[i]);
+    s.has_duplicates = s.has_duplicates || u.extra[i] != 0;
+  }
+  slabs.erase(std::remove_if(slabs.begin(), slabs.end(), [](const UniquePoints& s) { return s.points.empty(); }),
+              slabs.end());
+  return slabs;
+}
+
 }  // namespace
 
 Status encode_cloud(const double* xyz, size_t count, const EncodeOptions& opt, std::vector<uint8_t>& out,
@@ -403,41 +506,34 @@ Status encode_cloud(const double* xyz, size_t count, const EncodeOptions& opt, s
   st.points = count;
   st.unique_points = u.points.size();
 
-  // The graph is built once; each tree cost the effort level allows gives a forest
-  // and its candidate encodings, and the smallest file over all of them is kept.
-  EdgeGraph graph = build_edge_graph(u.points, kNeighbours, std::max(1, opt.threads));
-  lap(st.graph_seconds);
-  st.parts = graph.part_root.size();
-  for (double l : graph.part_L) st.max_L = std::max(st.max_L, l);
-  // The smallest candidate so far, and the best size per coder with its tree.
-  Candidate kept;
-  size_t kept_axial = 0, kept_radial = 0;
-  const std::vector<TreeCost> costs = tree_costs(opt.effort, grid.bits);
-  for (size_t t = 0; t < costs.size(); ++t) {
-    Plan plan;
-    {
-      SpanningForest forest = build_spanning_forest(u.points, graph, costs[t]);
-      edges_and_normals(forest, plan);
-      child_lists(forest, graph.part_root, plan);
-    }
-    lap(st.forest_seconds);
-    // The last forest is built: the graph's memory goes before the candidates'
-    // comes (the peak per point stays that of one forest and its candidates).
-    if (t + 1 == costs.size()) graph = EdgeGraph{};
-    std::vector<Candidate> candidates = write_candidates(u, plan, opt, grid.bits);
-    lap(st.streams_seconds);
-    size_t b = 0, axial = 0, radial = 0;
-    for (size_t i = 0; i < candidates.size(); ++i) {
-      const size_t size = candidates[i].bytes();
-      if (size < candidates[b].bytes()) b = i;
-      size_t& per_coder = candidates[i].coder == Coder::axial ? axial : radial;
-      if (!per_coder || size < per_coder) per_coder = size;
-    }
-    if (kept.streams.empty() || candidates[b].bytes() < kept.bytes()) {
-      kept = std::move(candidates[b]);
-      kept_axial = axial;
-      kept_radial = radial;
-    }
+  const size_t n = u.points.size();
+  const uint64_t per_chunk = opt.chunk_points ? opt.chunk_points : kDefaultChunkPoints;
+  std::vector<ChunkCode> codes;
+  std::vector<EncodeStats> chunk_stats;
+  if (n <= per_chunk) {
+    codes.resize(1);
+    chunk_stats.resize(1);
+    encode_chunk(u, opt, grid.bits, nullptr, codes[0], chunk_stats[0]);
+  } else {
+    // Slabs across the longest axis, each a chunk of its own.  The first chooses
+    // the coder and context set (the header holds one for the file); the others
+    // follow it, on the free cores, one thread each.
+    std::vector<UniquePoints> slabs = split_into_slabs(u, size_t((n + per_chunk - 1) / per_chunk), grid.bits);
+    u = UniquePoints{};
+    codes.resize(slabs.size());
+    chunk_stats.resize(slabs.size());
+    encode_chunk(slabs[0], opt, grid.bits, nullptr, codes[0], chunk_stats[0]);
+    slabs[0] = UniquePoints{};
+    EncodeOptions rest = opt;
+    rest.coder = codes[0].kept.coder;
+    rest.threads = 1;
+    const ContextSet contexts = codes[0].kept.contexts;
+    std::vector<size_t> others;
+    for (size_t i = 1; i < slabs.size(); ++i) others.push_back(i);
+    parallel_for_each(others, opt.threads, [&](size_t i) {
+      encode_chunk(slabs[i], rest, grid.bits, &contexts, codes[i], chunk_stats[i]);
+      slabs[i] = UniquePoints{};
+    });
   }
 
   Header h;
@@ -445,31 +541,46 @@ Status encode_cloud(const double* xyz, size_t count, const EncodeOptions& opt, s
   h.bits = grid.bits;
   for (int a = 0; a < 3; ++a) h.origin[a] = grid.origin[a];
   h.step = grid.step;
-  h.coder = kept.coder;
-  h.contexts = kept.contexts;
-  ChunkEntry chunk;
-  chunk.points = count;
-  chunk.unique_points = u.points.size();
-  chunk.parts = uint32_t(st.parts);
-  chunk.max_L = float(st.max_L);
-  chunk.tree_bytes = uint32_t(kept.streams[0].size());
-  chunk.geometry_bytes = uint32_t(kept.streams[1].size());
-  chunk.duplicate_bytes = uint32_t(kept.streams[2].size());
-  const uint16_t flags = u.has_duplicates ? kFlagDuplicates : 0;
-  write_container(h, flags, {chunk}, kept.streams, out);
-  // Sizes per coder are whole files of the kept tree: the container around the
-  // streams is the same for every candidate.
-  const size_t frame = out.size() - kept.bytes();
-  st.axial_bytes = kept_axial ? kept_axial + frame : 0;
-  st.radial_bytes = kept_radial ? kept_radial + frame : 0;
+  h.coder = codes[0].kept.coder;
+  h.contexts = codes[0].kept.contexts;
+  std::vector<ChunkEntry> entries;
+  std::vector<std::vector<uint8_t>> streams;
+  bool duplicates = false;
+  double length_sum = 0;
+  for (size_t i = 0; i < codes.size(); ++i) {
+    ChunkCode& c = codes[i];
+    const EncodeStats& cs = chunk_stats[i];
+    entries.push_back(c.entry);
+    duplicates = duplicates || c.entry.points > c.entry.unique_points;
+    st.parts += cs.parts;
+    st.max_L = std::max(st.max_L, cs.max_L);
+    st.graph_seconds += cs.graph_seconds;
+    st.forest_seconds += cs.forest_seconds;
+    st.streams_seconds += cs.streams_seconds;
+    st.tree_bytes += c.entry.tree_bytes;
+    st.geometry_bytes += c.entry.geometry_bytes;
+    st.duplicate_bytes += c.entry.duplicate_bytes;
+    for (int p = 0; p < 4; ++p) st.predictors[p] += c.kept.predictors[p];
+    length_sum += c.kept.length_sum;
+    for (auto& stream : c.kept.streams) streams.push_back(std::move(stream));
+  }
+  const uint16_t flags = duplicates ? kFlagDuplicates : 0;
+  write_container(h, flags, entries, streams, out);
+  st.chunks = uint32_t(codes.size());
   st.coder = h.coder;
   st.contexts = h.contexts;
-  st.tree_bytes = chunk.tree_bytes;
-  st.geometry_bytes = chunk.geometry_bytes;
-  st.duplicate_bytes = chunk.duplicate_bytes;
-  st.predictors = kept.predictors;
+  if (codes.size() == 1) {
+    // Sizes per coder are whole files of the kept tree: the container around the
+    // streams is the same for every candidate.
+    const size_t frame = out.size() - (st.tree_bytes + st.geometry_bytes + st.duplicate_bytes);
+    st.axial_bytes = codes[0].axial ? codes[0].axial + frame : 0;
+    st.radial_bytes = codes[0].radial ? codes[0].radial + frame : 0;
+  } else {
+    // The chunks after the first wrote the chosen coder only.
+    (h.coder == Coder::axial ? st.axial_bytes : st.radial_bytes) = out.size();
+  }
   const uint64_t non_roots = st.unique_points - st.parts;
-  st.mean_correction = non_roots ? kept.length_sum / double(non_roots) : 0;
+  st.mean_correction = non_roots ? length_sum / double(non_roots) : 0;
   st.total_bytes = out.size();
   if (stats_out) *stats_out = st;
   return Status::success();

@@ -3,9 +3,11 @@
 // (sh models/build.sh) and the native CLI build/ptz (or $PTZ).
 import { test, before } from 'node:test';
 import assert from 'node:assert/strict';
+import { execFileSync } from 'node:child_process';
 import fs from 'node:fs';
+import os from 'node:os';
 import path from 'node:path';
-import { findPoints, hasNative, loadDecoder, nativeInfo, nativeRawGrid, ptzBin, ptzFiles } from '../../tools/ptz-node.mjs';
+import { ROOT, findPoints, hasNative, loadDecoder, nativeInfo, nativeRawGrid, ptzBin, ptzFiles } from '../../tools/ptz-node.mjs';
 
 let m, files;
 
@@ -55,6 +57,27 @@ test('WASM grid coordinates equal the native decoder bit for bit, in decode orde
       assert.fail(`${name}: first difference at point ${Math.floor(i / 3)} (wasm ${wasm[i]}, native ${native[i]})`);
     }
     assert.equal(r.count, findPoints(nativeInfo(file)), `${name}: point count vs ptz info --json`);
+  }
+});
+
+test('a file of several chunks (ptz encode --chunk-points) decodes in WASM exactly as natively', () => {
+  assert.ok(hasNative(), `native CLI ${ptzBin()} missing: cmake -S . -B build && cmake --build build -j2`);
+  const dir = fs.mkdtempSync(path.join(os.tmpdir(), 'ptz-chunks-'));
+  try {
+    const file = path.join(dir, 'sheet-chunked.ptz');
+    execFileSync(ptzBin(), ['encode', '-q', '--chunk-points', '20000', path.join(ROOT, 'models', 'src', 'synth-wavy-sheet.ply'),
+      '-o', file]);
+    const info = [nativeInfo(file)].flat()[0];   // ptz info --json prints an array of one
+    assert.equal(info.chunks, 6, 'a 120,000-point sheet in chunks of at most 20,000');
+    const r = m.decodeQuantized(read(file));
+    assert.equal(r.error, undefined, r.error);
+    const wasm = r.grid.slice();
+    m.release();
+    const native = nativeRawGrid(file);
+    assert.equal(wasm.length, 3 * 120000);
+    assert.ok(Buffer.from(wasm.buffer).equals(Buffer.from(native.buffer, native.byteOffset, native.byteLength)));
+  } finally {
+    fs.rmSync(dir, { recursive: true, force: true });
   }
 });
 

@@ -50,10 +50,18 @@ struct EncodeOptions {
   uint64_t max_memory = 0;
   // Threads the encoder may use for its candidate encodings (1: none started).
   int threads = 1;
-  // 1: one spanning tree.  2: four tree costs, the smallest file kept (about 2-2.5x the
+  // 1: one spanning tree.  2: four tree costs, the smallest file kept (about 2.5x the
   // encoding time, 0-3% smaller; the decoder is unaffected).
   int effort = 1;
+  // Most unique points per chunk (0: kDefaultChunkPoints).  A larger cloud is cut
+  // into slabs across its longest axis, each an independent chunk, which the
+  // encoder and the decoder can work on in parallel.
+  uint64_t chunk_points = 0;
 };
+
+// Chunks of about a million points cost a few bytes per chunk (models that learn
+// afresh, a root, the edges across a cut), well under 0.1% of them.
+constexpr uint64_t kDefaultChunkPoints = uint64_t(1) << 20;
 
 // Peak bytes the encoder allocates per input point (measured on regular scans,
 // see README), used for EncodeOptions::max_memory.
@@ -63,7 +71,8 @@ constexpr uint64_t kEncoderBytesPerPoint = 320;
 struct EncodeStats {
   uint64_t points = 0;          // input points
   uint64_t unique_points = 0;   // after quantisation and merging duplicates
-  uint64_t parts = 0;           // trees in the spanning forest
+  uint64_t parts = 0;           // trees in the spanning forest(s)
+  uint32_t chunks = 1;          // chunks of the file
   double max_L = 0;             // largest per-part MST bound L, in grid steps
   double mean_correction = 0;   // L2 mean length of the corrections, grid steps
   std::array<uint64_t, 4> predictors{};  // B, L, R, F counts
@@ -73,7 +82,8 @@ struct EncodeStats {
   size_t axial_bytes = 0, radial_bytes = 0;  // file size with each coder (0 = not tried)
   // Wall time of each stage, seconds: quantising and merging duplicates, the
   // neighbour graph, the spanning forest(s) with their edges, normals and child
-  // lists, and the candidate encodings (all trees, for effort 2).
+  // lists, and the candidate encodings (all trees, for effort 2).  With several
+  // chunks, the last three are summed over the chunks (thread time).
   double quantize_seconds = 0, graph_seconds = 0, forest_seconds = 0, streams_seconds = 0;
 };
 
@@ -94,12 +104,17 @@ struct Header {
   std::array<double, 3> origin{};  // world position of grid cell (0,0,0)
   double step = 0;                 // world size of one grid step
   float max_L = 0;                 // informational: largest per-part bound L
+  uint32_t chunks = 0;             // independently decodable parts of the file
   size_t tree_bytes = 0, geometry_bytes = 0, duplicate_bytes = 0, file_bytes = 0;
 };
 
 struct DecodeLimits {
   uint64_t max_points = uint64_t(1) << 28;   // 268M points
   uint64_t max_memory = uint64_t(4) << 30;   // bytes the decoder may allocate
+  // Chunks decoded at once, on threads of their own (1: none started).  The points
+  // come out in the same order whatever the number.  WebAssembly builds decode one
+  // chunk at a time.
+  int threads = 1;
 };
 
 // Quantised grid coordinates, interleaved x,y,z; world = origin + q * step.

@@ -1,0 +1,129 @@
+// Chunks: a cloud over EncodeOptions::chunk_points unique points is cut into
+// slabs, each an independently decodable chunk; the decoder may take them on
+// threads (DecodeLimits::threads) and gives the same points in the same order.
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+
+#include "checksum.h"
+#include "test_util.h"
+
+using namespace ptz_test;
+
+namespace {
+
+struct Encoded {
+  std::vector<uint8_t> file;
+  ptz::EncodeStats stats;
+};
+
+Encoded encode_chunked(const Points& p, uint64_t chunk_points, ptz::Coder coder = ptz::Coder::automatic,
+                       int effort = 1, int threads = 1) {
+  ptz::EncodeOptions o;
+  o.coder = coder;
+  o.chunk_points = chunk_points;
+  o.effort = effort;
+  o.threads = threads;
+  Encoded e;
+  ptz::Status s = ptz::encode(p.data(), p.size() / 3, o, e.file, &e.stats);
+  if (!s.ok()) throw std::runtime_error("encode failed: " + s.message);
+  return e;
+}
+
+ptz::Cloud decode_or_fail(const std::vector<uint8_t>& f, int threads = 1) {
+  ptz::Cloud c;
+  ptz::DecodeLimits limits;
+  limits.threads = threads;
+  ptz::Status s = ptz::decode(f.data(), f.size(), c, limits);
+  if (!s.ok()) throw std::runtime_error("decode failed: " + s.message);
+  return c;
+}
+
+}  // namespace
+
+TEST_CASE("chunks: a cloud over chunk_points becomes slabs that decode to exactly its points", "[chunks]") {
+  const Points p = wavy_grid(120, 100);  // 12,000 points
+  for (ptz::Coder coder : {ptz::Coder::axial, ptz::Coder::radial, ptz::Coder::automatic}) {
+    INFO(ptz::coder_name(coder));
+    const Encoded e = encode_chunked(p, 2500, coder);
+    CHECK(e.stats.chunks == 5);
+    ptz::Header h;
+    REQUIRE(ptz::read_header(e.file.data(), e.file.size(), h).ok());
+    CHECK(h.chunks == 5);
+    CHECK(h.parts >= 5);  // at least a tree per chunk
+    const ptz::Cloud c = decode_or_fail(e.file);
+    CHECK(decoded_grid(c) == expected_grid(p, c.header));
+    if (coder != ptz::Coder::automatic) CHECK(h.coder == coder);
+  }
+}
+
+TEST_CASE("chunks: up to chunk_points unique points stay one chunk, byte for byte as before", "[chunks]") {
+  const Points p = wavy_grid(60, 50);  // 3,000 points
+  const Encoded one = encode_chunked(p, 3000);
+  CHECK(one.stats.chunks == 1);
+  const Encoded deflt = encode_chunked(p, 0);  // the default, a million
+  CHECK(deflt.stats.chunks == 1);
+  CHECK(one.file == deflt.file);
+}
+
+TEST_CASE("chunks: decoding on threads gives the same points in the same order", "[chunks]") {
+  const Points p = concat(wavy_grid(100, 90), random_sphere(3000));
+  const Encoded e = encode_chunked(p, 2000);
+  REQUIRE(e.stats.chunks >= 6);
+  const ptz::Cloud one = decode_or_fail(e.file, 1);
+  for (int threads : {2, 3, 8}) {
+    INFO(threads << " threads");
+    const ptz::Cloud many = decode_or_fail(e.file, threads);
+    CHECK(many.q == one.q);
+  }
+  // A chunk that claims one tree more than it holds (the checksum re-sealed, so
+  // that the chunk's own decoder meets it) fails the decode on any thread count.
+  std::vector<uint8_t> bad = e.file;
+  const size_t parts_at = 64 + 40 * 3 + 16;  // chunk 3's tree count (FORMAT.md 1.2)
+  bad[parts_at] = uint8_t(bad[parts_at] + 1);
+  const uint32_t crc = ptz::crc32(bad.data(), bad.size() - 4);
+  for (int b = 0; b < 4; ++b) bad[bad.size() - 4 + b] = uint8_t(crc >> (8 * b));
+  for (int threads : {1, 4}) {
+    ptz::Cloud c;
+    ptz::DecodeLimits limits;
+    limits.threads = threads;
+    const ptz::Status s = ptz::decode(bad.data(), bad.size(), c, limits);
+    CHECK_FALSE(s.ok());
+    CHECK(s.message.find("corrupt") != std::string::npos);
+    CHECK(c.q.empty());
+  }
+}
+
+TEST_CASE("chunks: the same bytes on any number of encoder threads, at effort 1 and 2", "[chunks]") {
+  const Points p = wavy_grid(110, 90);
+  for (int effort : {1, 2}) {
+    INFO("effort " << effort);
+    const Encoded a = encode_chunked(p, 3000, ptz::Coder::automatic, effort, 1);
+    const Encoded b = encode_chunked(p, 3000, ptz::Coder::automatic, effort, 4);
+    CHECK(a.file == b.file);
+    CHECK(a.stats.chunks == 4);
+    const ptz::Cloud c = decode_or_fail(a.file);
+    CHECK(decoded_grid(c) == expected_grid(p, c.header));
+  }
+}
+
+TEST_CASE("chunks: duplicates stay with their point, counts add up across chunks", "[chunks]") {
+  const Points p = concat(concat(plane_grid(80, 60), plane_grid(80, 60)), plane_grid(40, 30));
+  const Encoded e = encode_chunked(p, 1000);
+  CHECK(e.stats.chunks == 5);
+  CHECK(e.stats.unique_points == 4800);
+  const ptz::Cloud c = decode_or_fail(e.file, 2);
+  CHECK(c.size() == p.size() / 3);
+  CHECK(decoded_grid(c) == expected_grid(p, c.header));
+}
+
+TEST_CASE("chunks: a cut never splits one coordinate, so slabs may be fewer than asked", "[chunks]") {
+  // The longest axis (y, 50 units) holds only two values: six slabs are asked for,
+  // two can be made.
+  Points p;
+  for (int i = 0; i < 3000; ++i) p.insert(p.end(), {double(i % 2), 50.0 * double(i % 2), double(i) * 0.01});
+  const Encoded e = encode_chunked(p, 500);
+  CHECK(e.stats.chunks == 2);
+  const ptz::Cloud c = decode_or_fail(e.file);
+  CHECK(decoded_grid(c) == expected_grid(p, c.header));
+}
