@@ -48,7 +48,7 @@ headers=$(ls codec/include/ptz/*.h codec/src/*.h native/io/*.h)
 #    normal propagation must not depend on FMA contraction.
 # shellcheck disable=SC2054
 fuzz_flags=(-std=c++17 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined
-            -fno-omit-frame-pointer -ffp-contract=off -fno-fast-math -Icodec/include -Icodec/src)
+            -fno-omit-frame-pointer -ffp-contract=off -fno-fast-math -pthread -Icodec/include -Icodec/src)
 # shellcheck disable=SC2086
 if stale "$out/fuzz_decode" tests/fuzz/fuzz_decode.cpp $decode_sources $headers scripts/fuzz.sh; then
   echo "== building $out/fuzz_decode"

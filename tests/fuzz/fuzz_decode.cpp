@@ -4,7 +4,9 @@
 // checks what ptz.h promises for untrusted input:
 //   * a failed decode leaves the cloud empty;
 //   * a successful one holds exactly 3 * header.points coordinates, each on the
-//     grid (<= 2^bits - 1), and agrees with read_header.
+//     grid (<= 2^bits - 1), and agrees with read_header;
+//   * a file of several chunks decodes on threads (DecodeLimits::threads) to the
+//     same points, or fails with the same message.
 // A broken invariant is a crash (__builtin_trap), so libFuzzer saves the input.
 //
 // LLVMFuzzerCustomMutator is structure-aware: it mutates the bytes before the
@@ -72,6 +74,13 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const ptz::Status s = ptz::decode(data, size, cloud, limits, &stats);
   ptz::Header header;
   const ptz::Status hs = ptz::read_header(data, size, header);
+  if (hs.ok() && header.chunks > 1) {  // the threaded decode must agree, point for point or word for word
+    ptz::DecodeLimits threaded = limits;
+    threaded.threads = 3;
+    ptz::Cloud other;
+    const ptz::Status ts = ptz::decode(data, size, other, threaded);
+    if (ts.message != s.message || other.q != cloud.q) fail();
+  }
   if (!s.ok()) {
     if (!cloud.q.empty()) fail();  // "a failed call leaves its output empty"
     return 0;
