@@ -518,7 +518,9 @@ Status encode_cloud(const double* xyz, size_t count, const EncodeOptions& opt, s
     // Slabs across the longest axis, each a chunk of its own.  The first chooses
     // the coder and context set (the header holds one for the file); the others
     // follow it, on the free cores, one thread each.
-    std::vector<UniquePoints> slabs = split_into_slabs(u, size_t((n + per_chunk - 1) / per_chunk), grid.bits);
+    // At most kMaxChunks, the most a decoder accepts (a tiny chunk_points would ask for more).
+    const size_t count = size_t(std::min<uint64_t>((n + per_chunk - 1) / per_chunk, kMaxChunks));
+    std::vector<UniquePoints> slabs = split_into_slabs(u, count, grid.bits);
     u = UniquePoints{};
     codes.resize(slabs.size());
     chunk_stats.resize(slabs.size());
