@@ -42,7 +42,7 @@ int main(int argc, char** argv) {
   e->add_option("--effort", enc.effort, "1: one spanning tree (default); 2: four tree costs, smallest kept (about 2.5x slower)")
       ->check(CLI::Range(1, 2));
   e->add_option("--chunk-points", enc.chunk_points,
-                "Most unique points per chunk; a larger cloud is cut into chunks that encode and decode in parallel "
+                "Most unique points per chunk; a larger cloud is cut into independent chunks, encoded in parallel "
                 "(default: 1048576)")
       ->check(CLI::Range(uint64_t(1), uint64_t(UINT32_MAX)));
   e->add_option("-j,--threads", enc.threads, "Files encoded in parallel (default: one per core)")

@@ -97,7 +97,7 @@ Status read_container(const uint8_t* data, size_t size, FileLayout& L) {
     points += c.points;
     unique += c.unique_points;
     parts += c.parts;
-    payload += uint64_t(c.tree_bytes) + c.geometry_bytes + c.duplicate_bytes;
+    payload += c.stream_bytes();
     h.max_L = c.max_L > h.max_L ? c.max_L : h.max_L;
     h.tree_bytes += c.tree_bytes;
     h.geometry_bytes += c.geometry_bytes;

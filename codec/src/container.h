@@ -29,6 +29,7 @@ struct ChunkEntry {
   uint32_t parts = 0;          // trees in the forest
   float max_L = 0;             // informational
   uint32_t tree_bytes = 0, geometry_bytes = 0, duplicate_bytes = 0;
+  uint64_t stream_bytes() const { return uint64_t(tree_bytes) + geometry_bytes + duplicate_bytes; }  // its payload
 };
 
 struct FileLayout {

@@ -195,31 +195,16 @@ class ChunkDecoder {
 // are kept off the stack, which is small in WebAssembly builds.
 Status decode_chunk(const ChunkEntry& c, const uint8_t* payload, const Header& h, std::vector<uint32_t>& q,
                     DecodeStats* stats) {
-  // As in decode(): room for what the chunk's bytes make plausible.
-  const uint64_t bytes = uint64_t(c.tree_bytes) + c.geometry_bytes + c.duplicate_bytes;
-  q.reserve(q.size() + size_t(std::min<uint64_t>(c.points, bytes * 64)) * 3);
   auto dec = std::make_unique<ChunkDecoder>(c, payload, h.coder, h.contexts, h.bits, q, stats);
   return dec->run();
 }
 
-#ifdef __EMSCRIPTEN__
-constexpr bool kSingleThreaded = true;  // no threads in the WebAssembly build
-Status decode_chunks_in_parallel(const FileLayout&, const uint8_t*, int, std::vector<uint32_t>&, DecodeStats*) {
-  return Status::error("unreachable");
-}
-#else
-constexpr bool kSingleThreaded = false;
+#ifndef __EMSCRIPTEN__  // no threads in the WebAssembly build
 // Each chunk into a buffer of its own, on up to `threads` threads, then all of them
 // into `q` in chunk order; the first failing chunk's error is the result.
-Status decode_chunks_in_parallel(const FileLayout& layout, const uint8_t* payload, int threads,
+Status decode_chunks_in_parallel(const FileLayout& layout, const std::vector<const uint8_t*>& start, int threads,
                                  std::vector<uint32_t>& q, DecodeStats* stats) {
   const size_t n = layout.chunks.size();
-  std::vector<const uint8_t*> start(n);
-  for (size_t i = 0; i < n; ++i) {
-    start[i] = payload;
-    const ChunkEntry& c = layout.chunks[i];
-    payload += size_t(c.tree_bytes) + c.geometry_bytes + c.duplicate_bytes;
-  }
   std::vector<std::vector<uint32_t>> parts(n);
   std::vector<Status> status(n, Status::success());
   std::vector<DecodeStats> part_stats(n);
@@ -227,7 +212,10 @@ Status decode_chunks_in_parallel(const FileLayout& layout, const uint8_t* payloa
   for (size_t i = 0; i < n; ++i) all[i] = i;
   try {  // no exception leaves the library: a thread that cannot start, or memory
     parallel_for_each(all, threads, [&](size_t i) {
-      status[i] = decode_chunk(layout.chunks[i], start[i], layout.header, parts[i], stats ? &part_stats[i] : nullptr);
+      const ChunkEntry& c = layout.chunks[i];
+      // As decode() does for the whole file: room for what the chunk's bytes make plausible.
+      parts[i].reserve(size_t(std::min<uint64_t>(c.points, c.stream_bytes() * 64)) * 3);
+      status[i] = decode_chunk(c, start[i], layout.header, parts[i], stats ? &part_stats[i] : nullptr);
     });
   } catch (const std::bad_alloc&) {
     return Status::error("out of memory while decoding");
@@ -244,6 +232,24 @@ Status decode_chunks_in_parallel(const FileLayout& layout, const uint8_t* payloa
   return Status::success();
 }
 #endif
+
+// Every chunk, in table order; natively on threads when the limits allow it (held
+// apart and then copied, a file's points take twice their memory there).
+Status decode_chunks(const FileLayout& layout, const uint8_t* payload, const DecodeLimits& limits, uint64_t memory,
+                     std::vector<uint32_t>& q, DecodeStats* stats) {
+  std::vector<const uint8_t*> start;  // each chunk's payload
+  for (const ChunkEntry& c : layout.chunks) {
+    start.push_back(payload);
+    payload += c.stream_bytes();
+  }
+#ifndef __EMSCRIPTEN__
+  if (layout.chunks.size() > 1 && limits.threads > 1 && memory + layout.header.points * 12 <= limits.max_memory)
+    return decode_chunks_in_parallel(layout, start, limits.threads, q, stats);
+#endif
+  for (size_t i = 0; i < layout.chunks.size(); ++i)
+    if (Status s = decode_chunk(layout.chunks[i], start[i], layout.header, q, stats); !s.ok()) return s;
+  return Status::success();
+}
 
 }  // namespace
 
@@ -268,23 +274,15 @@ Status decode(const uint8_t* data, size_t size, Cloud& out, const DecodeLimits& 
     return Status::error("file holds " + std::to_string(h.points) + " points, more than the limit of " +
                          std::to_string(limits.max_points));
   // Output plus, at worst, one stack frame per vertex (a tree that is a single path).
-  if (h.points * 12 + h.unique_points * (sizeof(Frame) + 1) > limits.max_memory)
-    return Status::error("decoding would need more memory than the limit");
+  const uint64_t memory = h.points * 12 + h.unique_points * (sizeof(Frame) + 1);
+  if (memory > limits.max_memory) return Status::error("decoding would need more memory than the limit");
   // The header's count is not trusted with memory: reserve only what the file's
   // size makes plausible (a point costs well over 1/64 of a byte unless it is a
   // duplicate) and let the vector grow with the points actually decoded, so a
   // short file that claims many points fails before it allocates much.
   q.reserve(size_t(std::min<uint64_t>(h.points, uint64_t(size) * 64)) * 3);
   if (stats) *stats = DecodeStats{};
-  const uint8_t* payload = data + layout.payload_offset;
-  if (layout.chunks.size() > 1 && limits.threads > 1 && !kSingleThreaded) {
-    if (Status s = decode_chunks_in_parallel(layout, payload, limits.threads, q, stats); !s.ok()) return s;
-  } else {
-    for (const ChunkEntry& c : layout.chunks) {
-      if (Status s = decode_chunk(c, payload, h, q, stats); !s.ok()) return s;
-      payload += size_t(c.tree_bytes) + c.geometry_bytes + c.duplicate_bytes;
-    }
-  }
+  if (Status s = decode_chunks(layout, data + layout.payload_offset, limits, memory, q, stats); !s.ok()) return s;
   out.header = h;
   out.q = std::move(q);
   return Status::success();

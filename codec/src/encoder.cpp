@@ -368,6 +368,19 @@ std::vector<TreeCost> tree_costs(int effort, int bits) {
   return costs;
 }
 
+// The stage times of EncodeStats: lap(seconds) adds the time since the last lap.
+class StageClock {
+ public:
+  void operator()(double& seconds) {
+    const auto now = std::chrono::steady_clock::now();
+    seconds += std::chrono::duration<double>(now - mark_).count();
+    mark_ = now;
+  }
+
+ private:
+  std::chrono::steady_clock::time_point mark_ = std::chrono::steady_clock::now();
+};
+
 // One chunk's encoding: the smallest candidate over the tree costs the effort level
 // allows, its table entry, and the best stream bytes of each coder (0: not tried).
 struct ChunkCode {
@@ -381,13 +394,7 @@ struct ChunkCode {
 // candidate encodings, and the smallest over all of them is kept.
 void encode_chunk(const UniquePoints& u, const EncodeOptions& opt, int bits, const ContextSet* contexts,
                   ChunkCode& out, EncodeStats& st) {
-  using Clock = std::chrono::steady_clock;
-  Clock::time_point mark = Clock::now();
-  auto lap = [&mark](double& seconds) {
-    const Clock::time_point now = Clock::now();
-    seconds += std::chrono::duration<double>(now - mark).count();
-    mark = now;
-  };
+  StageClock lap;
   EdgeGraph graph = build_edge_graph(u.points, kNeighbours, std::max(1, opt.threads));
   lap(st.graph_seconds);
   st.parts = graph.part_root.size();
@@ -486,13 +493,7 @@ Status encode_cloud(const double* xyz, size_t count, const EncodeOptions& opt, s
     return Status::error("too many points for the memory limit: encoding " + std::to_string(count) +
                          " points needs about " + std::to_string(uint64_t(count) * per_point >> 20) +
                          " MiB, the limit is " + std::to_string(opt.max_memory >> 20) + " MiB");
-  using Clock = std::chrono::steady_clock;
-  Clock::time_point mark = Clock::now();
-  auto lap = [&mark](double& seconds) {  // adds the time since the last lap to `seconds`
-    const Clock::time_point now = Clock::now();
-    seconds += std::chrono::duration<double>(now - mark).count();
-    mark = now;
-  };
+  StageClock lap;
   EncodeStats st;
   Grid grid;
   if (std::string e = make_grid(xyz, count, opt.bits, grid); !e.empty()) return Status::error(e);

@@ -94,8 +94,8 @@ class EdgeCost {
   explicit EdgeCost(const TreeCost& c) : penalty_(c.lateral_penalty), base_factor_(c.base_factor) {
     for (int m = 0; m < kTable; ++m) {
       root_[m] = std::sqrt(double(m));
-      forward_log_[m] = std::log(std::sqrt(double(m)) + 1.0);
-      lateral_log_[m] = std::log(penalty_ + std::sqrt(double(m)) + 1.0);
+      forward_log_[m] = std::log(root_[m] + 1.0);
+      lateral_log_[m] = std::log(penalty_ + root_[m] + 1.0);
     }
   }
 

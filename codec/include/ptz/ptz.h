@@ -59,8 +59,9 @@ struct EncodeOptions {
   uint64_t chunk_points = 0;
 };
 
-// Chunks of about a million points cost a few bytes per chunk (models that learn
-// afresh, a root, the edges across a cut), well under 0.1% of them.
+// A million points keep a chunk's own costs (models that learn afresh, a root,
+// the edges across a cut) small: the synthetic 4 M- and 16 M-point scans came out
+// 0.5% and 2.6% smaller in such chunks than in one (README, "Large scans").
 constexpr uint64_t kDefaultChunkPoints = uint64_t(1) << 20;
 
 // Peak bytes the encoder allocates per input point (measured on regular scans,
@@ -112,8 +113,9 @@ struct DecodeLimits {
   uint64_t max_points = uint64_t(1) << 28;   // 268M points
   uint64_t max_memory = uint64_t(4) << 30;   // bytes the decoder may allocate
   // Chunks decoded at once, on threads of their own (1: none started).  The points
-  // come out in the same order whatever the number.  WebAssembly builds decode one
-  // chunk at a time.
+  // come out in the same order whatever the number.  On threads the output needs
+  // twice its memory for a moment; where max_memory does not allow that, and in
+  // WebAssembly builds, chunks are decoded one at a time.
   int threads = 1;
 };
 
