@@ -76,6 +76,14 @@ TEST_CASE("chunks: decoding on threads gives the same points in the same order",
     const ptz::Cloud many = decode_or_fail(e.file, threads);
     CHECK(many.q == one.q);
   }
+  {  // a memory limit that holds the output once, not twice: one chunk at a time, the same points
+    ptz::Cloud c;
+    ptz::DecodeLimits limits;
+    limits.threads = 4;
+    limits.max_memory = one.header.points * 12 + one.header.unique_points * 70;  // a frame is 65 bytes a vertex
+    REQUIRE(ptz::decode(e.file.data(), e.file.size(), c, limits).ok());
+    CHECK(c.q == one.q);
+  }
   // A chunk that claims one tree more than it holds (the checksum re-sealed, so
   // that the chunk's own decoder meets it) fails the decode on any thread count.
   std::vector<uint8_t> bad = e.file;
