@@ -1,19 +1,23 @@
 #!/usr/bin/env bash
-# Fuzzes the .ptz decoder with libFuzzer + AddressSanitizer + UndefinedBehaviorSanitizer.
+# Fuzzes the .ptz decoder, then the tool's point-file readers, with libFuzzer +
+# AddressSanitizer + UndefinedBehaviorSanitizer.
 #
-#   scripts/fuzz.sh                    # 60 s run
-#   FUZZ_SECONDS=600 scripts/fuzz.sh   # longer run
+#   scripts/fuzz.sh                    # 60 s of the decoder, 30 s of the readers
+#   FUZZ_SECONDS=600 scripts/fuzz.sh   # longer run (the readers get half of it)
 #   FUZZ_SECONDS=0 scripts/fuzz.sh     # build, refresh seeds, replay regressions only
 #
-# Environment: FUZZ_SECONDS (default 60), CXX (default clang++), FUZZ_FRESH=1 to
-# start from the seeds again instead of the corpus grown by earlier runs,
-# PTZ_MODELS (default ../shared/models) for seeds made from the real models.
+# Environment: FUZZ_SECONDS (default 60), FUZZ_READER_SECONDS (default half of
+# FUZZ_SECONDS), CXX (default clang++), FUZZ_FRESH=1 to start from the seeds again
+# instead of the corpus grown by earlier runs, PTZ_MODELS (default ../shared/models)
+# for seeds made from the real models.
 #
 # Everything is built in build-fuzz/ (git-ignored):
-#   fuzz_decode      the target (tests/fuzz/fuzz_decode.cpp + the decoder sources)
+#   fuzz_decode      the decoder's target (tests/fuzz/fuzz_decode.cpp + the decoder sources)
+#   fuzz_readers     the readers' target (tests/fuzz/fuzz_readers.cpp + native/io)
 #   make_corpus      the seed generator (tests/fuzz/make_corpus.cpp + codec + native/io)
 #   seeds/           seeds made from the models this run (not committed)
 #   corpus/          the working corpus: committed seeds + seeds + what the fuzzer found
+#   reader-seeds/, reader-corpus/   the same for the readers (all seeds made by make_corpus)
 #   artifacts/       crashes, timeouts and out-of-memory inputs of this run
 # A crash found here belongs in tests/fuzz/regressions/ once it is understood;
 # every file there is replayed at the end.  Exit status is non-zero on any crash.
@@ -22,6 +26,7 @@ cd "$(dirname "$0")/.." || exit 2
 root=$(pwd)
 out=build-fuzz
 seconds=${FUZZ_SECONDS:-60}
+reader_seconds=${FUZZ_READER_SECONDS:-$((seconds / 2))}
 cxx=${CXX:-clang++}
 models=${PTZ_MODELS:-$root/../shared/models}
 mkdir -p "$out"
@@ -58,6 +63,15 @@ if stale "$out/fuzz_decode" tests/fuzz/fuzz_decode.cpp $decode_sources $headers 
   mv "$out/fuzz_decode.tmp" "$out/fuzz_decode"
 fi
 
+# shellcheck disable=SC2086
+if stale "$out/fuzz_readers" tests/fuzz/fuzz_readers.cpp $io_sources $headers scripts/fuzz.sh; then
+  echo "== building $out/fuzz_readers"
+  # shellcheck disable=SC2086
+  "$cxx" "${fuzz_flags[@]}" -Inative -I/usr/include/liblzf tests/fuzz/fuzz_readers.cpp $io_sources -llzf \
+    -o "$out/fuzz_readers.tmp" || die "building the readers' fuzz target failed"
+  mv "$out/fuzz_readers.tmp" "$out/fuzz_readers"
+fi
+
 # 2. The seed generator (plain optimised build; it links the encoder and the readers).
 gen_flags=(-std=c++17 -O2 -ffp-contract=off -fno-fast-math -Icodec/include -Icodec/src -Inative
            -I/usr/include/liblzf)
@@ -77,8 +91,11 @@ rm -rf "$out/seeds"
 model_args=()
 if [ -d "$models" ]; then model_args=(--models "$models"); else echo "(no models at $models: synthetic seeds only)"; fi
 "$out/make_corpus" "$out/seeds" "${model_args[@]}" || die "make_corpus failed"
-[ "${FUZZ_FRESH:-0}" = 1 ] && rm -rf "$out/corpus"
-mkdir -p "$out/corpus" "$out/artifacts"
+rm -rf "$out/reader-seeds"
+"$out/make_corpus" --readers "$out/reader-seeds" "${model_args[@]}" || die "make_corpus --readers failed"
+[ "${FUZZ_FRESH:-0}" = 1 ] && rm -rf "$out/corpus" "$out/reader-corpus"
+mkdir -p "$out/corpus" "$out/reader-corpus" "$out/artifacts"
+cp "$out/reader-seeds"/* "$out/reader-corpus/"
 # (The regression inputs are replayed separately below, not fuzzed from: one that
 # still crashes would stop every run at start-up.)
 # Committed seeds get a prefix, so a fresh seed of the same name (from a changed
@@ -113,6 +130,29 @@ if [ "$seconds" -gt 0 ]; then
   counters=$(grep -o 'Loaded 1 modules *([0-9]*' "$log" | grep -o '[0-9]*$')
   echo "executions: ${execs:-?} in ${seconds}s (${rate:-?}/s), coverage: ${cov:-?} of ${counters:-?} edges, ${ft:-?} features," \
        "corpus now $(ls "$out/corpus" | wc -l) files (log: $log)"
+fi
+
+# 4b. Fuzz the readers.  -malloc_limit_mb: a file of at most -max_len bytes must
+#     not make a reader allocate much, whatever counts its header claims.
+if [ "$reader_seconds" -gt 0 ]; then
+  echo "== fuzzing the readers for ${reader_seconds}s"
+  log="$out/fuzz-readers.log"
+  "$out/fuzz_readers" "$out/reader-corpus" -max_total_time="$reader_seconds" -rss_limit_mb=2048 \
+    -malloc_limit_mb=256 -timeout=10 -max_len=65536 -print_final_stats=1 \
+    -artifact_prefix="$out/artifacts/readers-" >"$log" 2>&1
+  rc=$?
+  grep -E '^#[0-9]+[[:space:]]+(INITED|DONE)' "$log"
+  if [ $rc -ne 0 ]; then
+    status=1
+    echo "!! the readers' fuzzer stopped with status $rc; the report:"
+    grep -E -A40 '^==[0-9]+==ERROR|runtime error|deadly signal|ALARM|out-of-memory|malloc\(' "$log" | head -80
+    echo "!! inputs are in $out/artifacts/readers-*; replay one with: $out/fuzz_readers FILE"
+  fi
+  execs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$')
+  rate=$(grep -o 'stat::average_exec_per_sec: *[0-9]*' "$log" | grep -o '[0-9]*$')
+  cov=$(grep -E '^#[0-9]+[[:space:]]' "$log" | tail -1 | grep -o 'cov: [0-9]*' | grep -o '[0-9]*')
+  echo "readers: ${execs:-?} executions in ${reader_seconds}s (${rate:-?}/s), coverage: ${cov:-?} edges," \
+       "corpus now $(ls "$out/reader-corpus" | wc -l) files (log: $log)"
 fi
 
 # 5. Replay the committed regression inputs (each must run without a crash).

@@ -1,6 +1,7 @@
 // Writes the seed corpus of the decoder fuzzer: real .ptz files made by the encoder.
 //
 //   make_corpus OUT_DIR [--models DIR] [--max-bytes N]
+//   make_corpus --readers OUT_DIR [--models DIR]    (seeds of the readers' fuzzer instead)
 //
 // Synthetic clouds (grid, sphere, noise, duplicates, two parts, one point, ...)
 // with both correction coders and several bit depths, files of two or more chunks
@@ -9,6 +10,11 @@
 // patch of each, each file at most --max-bytes, default 20000).  Every file is
 // decoded back before it is written and must reproduce its points exactly.
 // The output is deterministic (own PRNG arithmetic, no std distributions).
+//
+// With --readers it writes the seeds of fuzz_readers.cpp instead: small files of
+// every format the tool reads (PLY ascii and binary both ways, PCD ascii, binary
+// and binary_compressed, XYZ, PTS, CSV, OBJ, OFF), each behind the byte that picks
+// its file name there, and with --models the first 4 KB of each real model.
 //
 // Built and run by scripts/fuzz.sh; tests/fuzz/corpus/ holds the synthetic part.
 #include <algorithm>
@@ -21,6 +27,8 @@
 #include <random>
 #include <string>
 #include <vector>
+
+#include <lzf.h>
 
 #include "container.h"
 #include "io/io.h"
@@ -218,9 +226,138 @@ Points patch(const Points& p, size_t n) {
   return out;
 }
 
+// ---- seeds of the readers' fuzzer ------------------------------------------------
+
+// The name index of fuzz_readers.cpp (kNames) each seed is read under.
+enum ReaderName : uint8_t { kPly = 0, kPcd, kXyz, kPts, kTxt, kCsv, kAsc, kObj, kOff, kNoExtension };
+
+struct Bytes {
+  std::string s;
+  template <class T> Bytes& le(T v) {
+    uint8_t b[sizeof(T)];
+    std::memcpy(b, &v, sizeof(T));
+    s.append(reinterpret_cast<const char*>(b), sizeof(T));
+    return *this;
+  }
+  template <class T> Bytes& be(T v) {
+    uint8_t b[sizeof(T)];
+    std::memcpy(b, &v, sizeof(T));
+    for (size_t i = sizeof(T); i-- > 0;) s.push_back(char(b[i]));
+    return *this;
+  }
+};
+
+std::string pcd_header(const std::string& fields, const std::string& size, const std::string& type, int width,
+                       int height, const std::string& data) {
+  std::string count = " 1";  // one value per field
+  for (char c : fields) if (c == ' ') count += " 1";
+  return "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS " + fields + "\nSIZE " + size +
+         "\nTYPE " + type + "\nCOUNT" + count + "\nWIDTH " + std::to_string(width) + "\nHEIGHT " +
+         std::to_string(height) + "\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " + std::to_string(width * height) +
+         "\nDATA " + data + "\n";
+}
+
+int reader_seeds(const fs::path& dir, const std::string& models) {
+  fs::create_directories(dir);
+  size_t files = 0;
+  bool ok = true;
+  auto put = [&](const std::string& name, ReaderName as, const std::string& body) {
+    std::string f(1, char(as));
+    f += body;
+    std::FILE* out = std::fopen((dir / name).c_str(), "wb");
+    if (!out || std::fwrite(f.data(), 1, f.size(), out) != f.size() || std::fclose(out) != 0) {
+      std::fprintf(stderr, "make_corpus: cannot write %s\n", (dir / name).c_str());
+      ok = false;
+      return;
+    }
+    ++files;
+  };
+  const float xyz[4][3] = {{0, 0, 0}, {1.5f, 0, 0}, {0, 2.25f, 0}, {0.5f, 0.5f, -1}};
+
+  put("ascii.ply", kPly,
+      "ply\nformat ascii 1.0\ncomment seed\nelement vertex 4\nproperty float x\nproperty float y\n"
+      "property float z\nproperty uchar red\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n"
+      "0 0 0 255\n1.5 0 0 0\n0 2.25 0 7\n0.5 0.5 -1 1\n3 0 1 2\n");
+  {
+    Bytes b;
+    for (const auto& p : xyz) b.le(p[0]).le(p[1]).le(p[2]).le(uint8_t(9));
+    put("binary-le.ply", kPly,
+        "ply\nformat binary_little_endian 1.0\nelement vertex 4\nproperty float x\nproperty float y\n"
+        "property float z\nproperty uchar alpha\nend_header\n" + b.s);
+  }
+  {
+    Bytes b;
+    for (const auto& p : xyz) b.be(double(p[0])).be(int16_t(p[1] * 4)).be(uint32_t(p[2] + 5)).be(uint8_t(2)).be(int8_t(1)).be(int8_t(-1));
+    put("binary-be.ply", kPly,
+        "ply\nformat binary_big_endian 1.0\nelement vertex 4\nproperty double x\nproperty short y\n"
+        "property uint z\nproperty list uchar char extra\nend_header\n" + b.s);
+  }
+  {
+    std::vector<double> pts(&xyz[0][0], &xyz[0][0] + 12);
+    std::vector<uint8_t> f;
+    ptz::io::write_ply_to_memory(pts.data(), 4, 0.0, f);
+    put("written.ply", kPly, std::string(f.begin(), f.end()));
+  }
+  put("ascii.pcd", kPcd,
+      pcd_header("x y z rgb", "4 4 4 4", "F F F U", 4, 1, "ascii") + "0 0 0 255\n1.5 0 0 1\nnan nan nan 0\n0.5 0.5 -1 4\n");
+  {
+    Bytes b;
+    for (int i = 0; i < 4; ++i) b.le(xyz[i][0]).le(i == 2 ? NAN : xyz[i][1]).le(xyz[i][2]).le(uint16_t(i));
+    put("binary.pcd", kPcd, pcd_header("x y z intensity", "4 4 4 2", "F F F U", 2, 2, "binary") + b.s);
+  }
+  {
+    Bytes raw;  // binary_compressed stores each field's values together
+    for (int a = 0; a < 3; ++a)
+      for (int i = 0; i < 4; ++i) raw.le(double(xyz[i][a]));
+    std::vector<char> packed(raw.s.size() * 2 + 64);
+    unsigned n = lzf_compress(raw.s.data(), unsigned(raw.s.size()), packed.data(), unsigned(packed.size()));
+    Bytes b;
+    b.le(uint32_t(n)).le(uint32_t(raw.s.size()));
+    put("compressed.pcd", kPcd,
+        pcd_header("x y z", "8 8 8", "F F F", 4, 1, "binary_compressed") + b.s + std::string(packed.data(), n));
+  }
+  put("points.xyz", kXyz, "# x y z\n0 0 0\n1.5 0 0\n0 2.25 0 1 2 3\n\n0.5 0.5 -1\n");
+  put("leica.pts", kPts, "4\n0 0 0 -1200 10 20 30\n1.5 0 0 5 1 2 3\n0 2.25 0 0 0 0 0\n0.5 0.5 -1 7 7 7 7\n");
+  put("tabs.txt", kTxt, "0\t0\t0\r\n1.5\t0\t0\r\n0\t2.25\t0\r\n");
+  put("header.csv", kCsv, "x,y,z,i\n0,0,0,1\n1.5,0,0,2\n0,2.25,0,3\n0.5,0.5,-1,4\n");
+  put("exp.asc", kAsc, "1e-3 2E+2 -0.0\n.5 -.25 3.\ninf 0 0\n");
+  put("mesh.obj", kObj, "# obj\nmtllib x.mtl\no thing\nv 0 0 0\nv 1.5 0 0 1.0\nv 0 2.25 0 0.1 0.2 0.3\nvn 0 0 1\n"
+                        "vt 0 1\nf 1//1 2//1 3//1\nv 0.5 0.5 -1\n");
+  put("mesh.off", kOff, "OFF\n# comment\n4 1 0\n0 0 0\n1.5 0 0\n0 2.25 0\n0.5 0.5 -1\n3 0 1 2\n");
+  put("colour.off", kOff, "COFF\n3 0 0\n0 0 0 255 0 0 255\n1 0 0 0 255 0 255\n0 1 0 0 0 255 255\n");
+  put("sniffed", kNoExtension, "v 1 2 3\nv 4 5 6\n");
+  put("sniffed-columns", kNoExtension, "1 2 3\n4 5 6\n");
+
+  if (!models.empty()) {
+    std::vector<fs::path> paths;
+    for (const auto& e : fs::directory_iterator(models))
+      if (e.is_regular_file() && e.path().extension() != ".md") paths.push_back(e.path());
+    std::sort(paths.begin(), paths.end());
+    for (const fs::path& path : paths) {
+      const std::string ext = path.extension().string();
+      const ReaderName as = ext == ".ply" ? kPly : ext == ".pcd" ? kPcd : ext == ".obj" ? kObj : ext == ".off" ? kOff
+                          : ext == ".pts" ? kPts : kXyz;
+      std::FILE* in = std::fopen(path.c_str(), "rb");
+      if (!in) continue;
+      std::string head(4096, '\0');
+      head.resize(std::fread(&head[0], 1, head.size(), in));
+      std::fclose(in);
+      put(path.filename().string() + ".head", as, head);
+    }
+  }
+  std::printf("make_corpus: %zu reader seeds in %s\n", files, dir.c_str());
+  return ok ? 0 : 1;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (argc >= 3 && std::string(argv[1]) == "--readers") {
+    std::string models;
+    if (argc == 5 && std::string(argv[3]) == "--models") models = argv[4];
+    else if (argc != 3) { std::fprintf(stderr, "usage: make_corpus --readers OUT_DIR [--models DIR]\n"); return 1; }
+    return reader_seeds(argv[2], models);
+  }
   Writer w;
   std::string models;
   size_t max_bytes = 20000;
