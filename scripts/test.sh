@@ -17,7 +17,7 @@ echo "== native tests (ctest)"
 echo "== the native suite again under AddressSanitizer + UndefinedBehaviorSanitizer"
 bash scripts/sanitize.sh
 
-echo "== fuzzing the decoder for ${FUZZ_SECONDS:-60} s and the readers for half that, then replaying every past crash"
+echo "== fuzzing the decoder for ${FUZZ_SECONDS:-60} s, the readers and the encoder round trip for half that each, then replaying every past crash"
 bash scripts/fuzz.sh
 
 echo "== WebAssembly, viewer and loader tests (node --test)"

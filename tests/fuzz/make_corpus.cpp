@@ -2,6 +2,7 @@
 //
 //   make_corpus OUT_DIR [--models DIR] [--max-bytes N]
 //   make_corpus --readers OUT_DIR [--models DIR]    (seeds of the readers' fuzzer instead)
+//   make_corpus --roundtrip OUT_DIR                 (seeds of the encoder's fuzzer instead)
 //
 // Synthetic clouds (grid, sphere, noise, duplicates, two parts, one point, ...)
 // with both correction coders and several bit depths, files of two or more chunks
@@ -15,6 +16,11 @@
 // every format the tool reads (PLY ascii and binary both ways, PCD ascii, binary
 // and binary_compressed, XYZ, PTS, CSV, OBJ, OFF), each behind the byte that picks
 // its file name there, and with --models the first 4 KB of each real model.
+//
+// With --roundtrip it writes the seeds of fuzz_roundtrip.cpp: its three option
+// bytes, then small clouds in each of its encodings (a plane and a sheet of int8
+// and int16 triples, walks along rows, raw doubles with a NaN, with extreme and
+// with tiny ranges).
 //
 // Built and run by scripts/fuzz.sh; tests/fuzz/corpus/ holds the synthetic part.
 #include <algorithm>
@@ -349,9 +355,63 @@ int reader_seeds(const fs::path& dir, const std::string& models) {
   return ok ? 0 : 1;
 }
 
+// ---- seeds of the encoder's round-trip fuzzer --------------------------------------
+
+int roundtrip_seeds(const fs::path& dir) {
+  fs::create_directories(dir);
+  size_t files = 0;
+  bool ok = true;
+  // fuzz_roundtrip.cpp: byte 0 bits (4 + b % 18), byte 1 coder | effort << 2 |
+  // threads << 3 | small chunks << 4 | chunk size << 5, byte 2 mode | (scale + 32) << 2.
+  auto put = [&](const std::string& name, uint8_t bits, uint8_t opts, uint8_t mode, int scale, const std::string& body) {
+    std::string f{char(bits - 4), char(opts), char(mode | uint8_t(scale + 32) << 2)};
+    f += body;
+    std::FILE* out = std::fopen((dir / name).c_str(), "wb");
+    if (!out || std::fwrite(f.data(), 1, f.size(), out) != f.size() || std::fclose(out) != 0) {
+      std::fprintf(stderr, "make_corpus: cannot write %s\n", (dir / name).c_str());
+      ok = false;
+      return;
+    }
+    ++files;
+  };
+  std::string plane8, sheet16, walk, sheet64, nan64, huge64, tiny64;
+  for (int i = 0; i < 12; ++i)
+    for (int j = 0; j < 12; ++j) plane8 += std::string{char(i * 3), char(j * 3), char((i * j) % 5)};
+  for (int i = 0; i < 10; ++i)
+    for (int j = 0; j < 10; ++j) {
+      const int16_t v[3] = {int16_t(i * 300), int16_t(j * 300), int16_t(2000 * std::sin(i * 0.4) * std::cos(j * 0.3))};
+      for (int16_t c : v) sheet16 += std::string{char(uint16_t(c) & 0xFF), char(uint16_t(c) >> 8)};
+    }
+  for (int row = 0; row < 6; ++row) {  // steps of 16 are one grid unit in the walk
+    for (int i = 0; i < 20; ++i) walk += std::string{char(16), char(0), char(i % 4 == 0 ? 16 : 0)};
+    walk += std::string{char(-128), char(16), char(0)};
+  }
+  auto dbl = [](std::string& s, double v) { char b[8]; std::memcpy(b, &v, 8); s.append(b, 8); };
+  for (int i = 0; i < 8; ++i)
+    for (int j = 0; j < 8; ++j) { dbl(sheet64, i * 0.1); dbl(sheet64, j * 0.1); dbl(sheet64, 0.05 * std::sin(i + j)); }
+  nan64 = sheet64.substr(0, 24 * 10);
+  dbl(nan64, 1.0); dbl(nan64, std::nan("")); dbl(nan64, 2.0);
+  dbl(huge64, -1.7e308); dbl(huge64, 0); dbl(huge64, 0); dbl(huge64, 1.7e308); dbl(huge64, 1); dbl(huge64, 2);
+  for (int i = 0; i < 5; ++i) { dbl(tiny64, 1.0 + i * 1e-300); dbl(tiny64, 1.0); dbl(tiny64, 1.0); }
+  put("plane8-axial", 12, 0, 0, 0, plane8);
+  put("plane8-radial-chunks", 12, 1 | 1 << 4 | 1 << 5, 0, 0, plane8);
+  put("plane8-auto-effort2-threads", 8, 2 | 1 << 2 | 1 << 3, 0, -3, plane8);
+  put("sheet16-auto", 16, 2, 1, 0, sheet16);
+  put("sheet16-radial-b21", 21, 1, 1, 4, sheet16);
+  put("walk-axial-b4", 4, 0, 2, 0, walk);
+  put("walk-auto-chunks", 12, 2 | 1 << 4, 2, 0, walk);
+  put("sheet64-auto", 12, 2, 3, 0, sheet64);
+  put("nan64", 12, 0, 3, 0, nan64);
+  put("huge64", 12, 0, 3, 0, huge64);
+  put("tiny64", 21, 0, 3, 0, tiny64);
+  std::printf("make_corpus: %zu round-trip seeds in %s\n", files, dir.c_str());
+  return ok ? 0 : 1;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (argc == 3 && std::string(argv[1]) == "--roundtrip") return roundtrip_seeds(argv[2]);
   if (argc >= 3 && std::string(argv[1]) == "--readers") {
     std::string models;
     if (argc == 5 && std::string(argv[3]) == "--models") models = argv[4];
