@@ -213,3 +213,111 @@ test('views alias wasm memory: release() frees them, slice() keeps the data', ()
   assert.deepEqual(again.positions.slice(), copy);   // deterministic
   m.release();
 });
+
+// ---- hostile input, WASM against native ---------------------------------------------------
+// The committed fuzz seeds (tests/fuzz/corpus: every shape, bit depth, coder, context set and
+// chunk count of make_corpus), mutated as the fuzzer's mutator does: a few bytes changed, or
+// a header or chunk-table field set to an extreme, and the file re-sealed with a fresh
+// CRC-32 so that the mutant gets past the checksum to the container rules and the range
+// decoders.  WASM (wasm32: 32-bit size_t) and the native tool must agree on every one: the
+// same points in the same order, or the same error message.
+
+const CRC_TABLE = (() => {
+  const t = new Uint32Array(256);
+  for (let i = 0; i < 256; i++) {
+    let c = i;
+    for (let k = 0; k < 8; k++) c = c & 1 ? 0xEDB88320 ^ (c >>> 1) : c >>> 1;
+    t[i] = c >>> 0;
+  }
+  return t;
+})();
+function reseal(bytes) {
+  let c = 0xFFFFFFFF;
+  for (let i = 0; i < bytes.length - 4; i++) c = CRC_TABLE[(c ^ bytes[i]) & 0xFF] ^ (c >>> 8);
+  new DataView(bytes.buffer, bytes.byteOffset).setUint32(bytes.length - 4, (c ^ 0xFFFFFFFF) >>> 0, true);
+  return bytes;
+}
+
+function mutants(seed, bytes, count) {
+  let x = seed >>> 0;
+  const rnd = (n) => { x = (Math.imul(x, 1103515245) + 12345) >>> 0; return (x >>> 8) % n; };
+  const dv = (b) => new DataView(b.buffer, b.byteOffset, b.byteLength);
+  const chunks = dv(bytes).getUint32(20, true);
+  const payload = 64 + 40 * chunks;
+  const extremes = [0, 1, 2, 0x7FFFFFFF, 0x80000000, 0xFFFFFFFF];
+  const out = [];
+  for (let i = 0; i < count; i++) {
+    const b = bytes.slice();
+    const d = dv(b);
+    const kind = rnd(5);
+    if (kind <= 1 && b.length - 4 > payload) {            // bytes of the streams
+      for (let k = 1 + rnd(3); k > 0; k--) b[payload + rnd(b.length - 4 - payload)] ^= 1 + rnd(255);
+    } else if (kind === 2) {                                // a chunk-table field
+      const at = 64 + 40 * rnd(chunks) + [0, 8, 16, 24, 28, 32][rnd(6)];
+      const v = extremes[rnd(extremes.length)];
+      d.setUint32(at, v, true);
+    } else if (kind === 3) {                                // a stream boundary moved
+      const e = 64 + 40 * rnd(chunks);
+      const move = rnd(9) - 4;
+      d.setUint32(e + 24, (d.getUint32(e + 24, true) + move) >>> 0, true);
+      d.setUint32(e + 28, (d.getUint32(e + 28, true) - move) >>> 0, true);
+    } else {                                                // a header field
+      const [at, size] = [[8, 4], [12, 4], [16, 1], [17, 1], [19, 1], [20, 4]][rnd(6)];
+      if (size === 1) b[at] = rnd(2) ? rnd(256) : b[at] + 1;
+      else d.setUint32(at, extremes[rnd(extremes.length)], true);
+    }
+    out.push(reseal(b));
+  }
+  return out;
+}
+
+function nativeOutcome(file, dir) {
+  const grid = path.join(dir, 'grid.bin');
+  fs.rmSync(grid, { force: true });
+  try {
+    execFileSync(ptzBin(), ['decode', '-q', '-f', file, '-o', path.join(dir, 'out.ply'), '--raw-grid', grid],
+      { stdio: ['ignore', 'ignore', 'pipe'] });
+  } catch (e) {
+    return { error: String(e.stderr).trim(), exists: fs.existsSync(grid) };
+  }
+  const buf = fs.readFileSync(grid);
+  return { grid: new Uint32Array(buf.buffer, buf.byteOffset, buf.byteLength / 4) };
+}
+
+test('hostile input: re-sealed mutants of the fuzz seeds decode in WASM exactly as natively, or fail with the same message', () => {
+  assert.ok(hasNative(), `native CLI ${ptzBin()} missing: cmake -S . -B build && cmake --build build -j2`);
+  const seeds = fs.readdirSync(path.join(ROOT, 'tests', 'fuzz', 'corpus')).filter((f) => f.endsWith('.ptz')).sort();
+  assert.ok(seeds.length >= 40, `tests/fuzz/corpus holds ${seeds.length} seeds`);
+  const dir = fs.mkdtempSync(path.join(os.tmpdir(), 'ptz-mutants-'));
+  let decoded = 0, failed = 0;
+  try {
+    seeds.forEach((name, s) => {
+      const bytes = read(path.join(ROOT, 'tests', 'fuzz', 'corpus', name));
+      mutants(s + 1, bytes, 6).forEach((b, i) => {
+        const what = `${name} mutant ${i}`;
+        const file = path.join(dir, 'm.ptz');
+        fs.writeFileSync(file, b);
+        const native = nativeOutcome(file, dir);
+        const r = m.decodeQuantized(b);
+        if (native.error !== undefined) {
+          failed++;
+          assert.notEqual(r.error, undefined, `${what}: native failed (${native.error}), WASM decoded ${r.count} points`);
+          // The tool prints "ptz: FILE: message"; the module gives the message.
+          assert.equal(native.error.split('\n').find((l) => l.includes('m.ptz: '))?.replace(/^.*?m\.ptz: /, ''), r.error, what);
+          assert.equal(native.exists, false, `${what}: native left a grid file behind`);
+        } else {
+          decoded++;
+          assert.equal(r.error, undefined, `${what}: WASM failed (${r.error}), native decoded ${native.grid.length / 3} points`);
+          assert.ok(Buffer.from(r.grid.slice().buffer).equals(Buffer.from(native.grid.buffer, native.grid.byteOffset,
+            native.grid.byteLength)), `${what}: WASM and native points differ`);
+        }
+        m.release();
+      });
+    });
+  } finally {
+    fs.rmSync(dir, { recursive: true, force: true });
+  }
+  // Both outcomes must be exercised, or the test proves nothing.
+  assert.ok(failed > 50 && decoded > 20, `${decoded} mutants decoded, ${failed} failed`);
+  console.log(`# ${decoded + failed} mutants: ${decoded} decoded alike, ${failed} failed alike`);
+});
