@@ -139,6 +139,25 @@ Points sparse_shell(uint32_t seed) {  // long corrections: radial escape path
 
 const char* coder_tag(ptz::Coder c) { return c == ptz::Coder::radial ? "radial" : "axial"; }
 
+// Writes `size` bytes to `path`; false (with a message) when it cannot.
+bool write_file(const fs::path& path, const void* data, size_t size) {
+  std::FILE* out = std::fopen(path.c_str(), "wb");
+  if (!out || std::fwrite(data, 1, size, out) != size || std::fclose(out) != 0) {
+    std::fprintf(stderr, "make_corpus: cannot write %s\n", path.c_str());
+    return false;
+  }
+  return true;
+}
+
+// The model files of `dir` (not its README), sorted.
+std::vector<fs::path> model_paths(const std::string& dir) {
+  std::vector<fs::path> paths;
+  for (const auto& e : fs::directory_iterator(dir))
+    if (e.is_regular_file() && e.path().extension() != ".md") paths.push_back(e.path());
+  std::sort(paths.begin(), paths.end());
+  return paths;
+}
+
 struct Writer {
   fs::path dir;
   size_t files = 0, bytes = 0;
@@ -155,11 +174,7 @@ struct Writer {
     return true;
   }
   bool write(const std::string& name, const std::vector<uint8_t>& f) {
-    std::FILE* out = std::fopen((dir / name).c_str(), "wb");
-    if (!out || std::fwrite(f.data(), 1, f.size(), out) != f.size() || std::fclose(out) != 0) {
-      std::fprintf(stderr, "make_corpus: cannot write %s\n", (dir / name).c_str());
-      return false;
-    }
+    if (!write_file(dir / name, f.data(), f.size())) return false;
     ++files;
     bytes += f.size();
     ptz::Header h;
@@ -270,13 +285,8 @@ int reader_seeds(const fs::path& dir, const std::string& models) {
   auto put = [&](const std::string& name, ReaderName as, const std::string& body) {
     std::string f(1, char(as));
     f += body;
-    std::FILE* out = std::fopen((dir / name).c_str(), "wb");
-    if (!out || std::fwrite(f.data(), 1, f.size(), out) != f.size() || std::fclose(out) != 0) {
-      std::fprintf(stderr, "make_corpus: cannot write %s\n", (dir / name).c_str());
-      ok = false;
-      return;
-    }
-    ++files;
+    if (write_file(dir / name, f.data(), f.size())) ++files;
+    else ok = false;
   };
   const float xyz[4][3] = {{0, 0, 0}, {1.5f, 0, 0}, {0, 2.25f, 0}, {0.5f, 0.5f, -1}};
 
@@ -335,11 +345,7 @@ int reader_seeds(const fs::path& dir, const std::string& models) {
   put("sniffed-columns", kNoExtension, "1 2 3\n4 5 6\n");
 
   if (!models.empty()) {
-    std::vector<fs::path> paths;
-    for (const auto& e : fs::directory_iterator(models))
-      if (e.is_regular_file() && e.path().extension() != ".md") paths.push_back(e.path());
-    std::sort(paths.begin(), paths.end());
-    for (const fs::path& path : paths) {
+    for (const fs::path& path : model_paths(models)) {
       const std::string ext = path.extension().string();
       const ReaderName as = ext == ".ply" ? kPly : ext == ".pcd" ? kPcd : ext == ".obj" ? kObj : ext == ".off" ? kOff
                           : ext == ".pts" ? kPts : kXyz;
@@ -366,13 +372,8 @@ int roundtrip_seeds(const fs::path& dir) {
   auto put = [&](const std::string& name, uint8_t bits, uint8_t opts, uint8_t mode, int scale, const std::string& body) {
     std::string f{char(bits - 4), char(opts), char(mode | uint8_t(scale + 32) << 2)};
     f += body;
-    std::FILE* out = std::fopen((dir / name).c_str(), "wb");
-    if (!out || std::fwrite(f.data(), 1, f.size(), out) != f.size() || std::fclose(out) != 0) {
-      std::fprintf(stderr, "make_corpus: cannot write %s\n", (dir / name).c_str());
-      ok = false;
-      return;
-    }
-    ++files;
+    if (write_file(dir / name, f.data(), f.size())) ++files;
+    else ok = false;
   };
   std::string plane8, sheet16, walk, sheet64, nan64, huge64, tiny64;
   for (int i = 0; i < 12; ++i)
@@ -476,11 +477,7 @@ int main(int argc, char** argv) {
 
   size_t model_files = 0;
   if (!models.empty()) {
-    std::vector<fs::path> paths;
-    for (const auto& e : fs::directory_iterator(models))
-      if (e.is_regular_file() && e.path().extension() != ".md") paths.push_back(e.path());
-    std::sort(paths.begin(), paths.end());
-    for (const fs::path& path : paths) {
+    for (const fs::path& path : model_paths(models)) {
       ptz::io::PointSet ps;
       std::string error;
       if (!ptz::io::read_points(path.string(), ps, error) || ps.size() == 0) {
