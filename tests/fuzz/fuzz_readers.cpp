@@ -24,7 +24,8 @@ namespace {
 
 [[noreturn]] void fail() { __builtin_trap(); }
 
-// Every extension the readers know, and two names without one (content sniffing only).
+// Every extension the readers know, and names without one (content sniffing only).
+// make_corpus.cpp's ReaderName numbers its seeds in this order.
 const char* const kNames[] = {"in.ply", "in.pcd", "in.xyz", "in.pts", "in.txt", "in.csv",
                               "in.asc", "in.obj", "in.off", "in",     "in.bin", "-"};
 constexpr size_t kNameCount = sizeof(kNames) / sizeof(kNames[0]);

@@ -10,7 +10,8 @@
 //   byte 2: the points: int8 or int16 triples (grid-like clouds, duplicates, lines
 //           and planes come easily), int8 steps of a walk (curves and sheets), or
 //           raw doubles (anything, NaN, infinities and extreme ranges included),
-//           and a power-of-two scale, so that tiny and huge extents are covered.
+//           and a power-of-two scale, so that tiny and huge extents are covered
+//           (make_corpus --roundtrip writes its seeds in this layout).
 // Checked (a broken promise is a crash, __builtin_trap, so libFuzzer keeps it):
 //   * a failed encode says why, and only for input the API rejects: no points,
 //     a non-finite coordinate, or a box too large or too small to quantise;
