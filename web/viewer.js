@@ -1,6 +1,8 @@
 // ptz viewer: fetch or drop a .ptz file, decode it in a worker (PTZLoader), draw round splats.
 //
 // URL parameters: ?src=URL (default: the demo bunny scan), ?size=F (point size factor),
+// When the demo models' index (models/out/index.json, written by models/build.sh) can be
+// fetched, a picker lists them; picking one loads it and puts it in the URL (?src=).
 // ?up=auto|x|y|z (height axis for the colormap and the orbit), ?test (add litPixels to __ptz).
 // For tests: window.__ptz holds the state of the last load, document.title is
 // 'loading' | 'done' | 'error', and window.__ptzLoad(url) loads another file.
@@ -9,6 +11,7 @@ import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
 import { PTZLoader } from './PTZLoader.js';
 
 const DEFAULT_SRC = '../models/out/bunny-scan00.ptz';
+const MODEL_INDEX = '../models/out/index.json';
 const BACKGROUND = new THREE.Color(0x101418);
 
 const params = new URLSearchParams(location.search);
@@ -201,6 +204,7 @@ async function load(source) {
   const gen = ++generation;
   const name = typeof source === 'string' ? source : source.name || 'file';
   setState({ state: 'loading', src: name });
+  showPicked(name);
   showError('');
   $('name').textContent = name.split('/').pop();
   try {
@@ -268,5 +272,46 @@ window.addEventListener('drop', (e) => {
   if (file) load(file);
 });
 
+// The demo models' picker.  Without the index (the viewer served on its own, as an
+// embedder might) the picker stays hidden and nothing else changes.
+async function listModels() {
+  let models;
+  try {
+    const response = await fetch(MODEL_INDEX);
+    if (!response.ok) return;
+    ({ models } = await response.json());
+  } catch {
+    return;
+  }
+  if (!Array.isArray(models) || models.length === 0) return;
+  const select = $('model');
+  const other = document.createElement('option');
+  other.value = '';
+  other.textContent = 'other file';
+  select.append(other);
+  for (const m of models) {
+    const option = document.createElement('option');
+    option.value = `../models/out/${m.file}`;
+    option.textContent = `${m.name} (${Number(m.points).toLocaleString('en-US')} points)`;
+    select.append(option);
+  }
+  showPicked(state.src);
+  document.body.classList.add('has-models');
+}
+// Shows the loaded file in the picker ('other file' when it is not a demo model).
+function showPicked(src) {
+  const select = $('model');
+  select.value = [...select.options].some((o) => o.value && o.value === src) ? src : '';
+}
+$('model').addEventListener('change', (e) => {
+  const src = e.target.value;
+  if (!src) return;
+  const url = new URL(location.href);
+  url.searchParams.set('src', src);
+  history.replaceState(null, '', url);
+  load(src);
+});
+
 resize();
 load(params.get('src') || DEFAULT_SRC);
+listModels();

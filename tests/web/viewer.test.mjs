@@ -87,6 +87,46 @@ test('viewer loads every model with the right point count', { timeout: 180000 },
   }
 });
 
+test('viewer: the model picker lists models/out/index.json, loads the model picked and puts it in the URL', { timeout: 60000 }, async () => {
+  const page = await newPage(browser);
+  try {
+    await page.goto(`${base}web/index.html?test`);
+    assert.equal(await settle(page), 'done');
+    const picker = page.locator('#model');
+    await picker.waitFor({ state: 'visible' });
+    const options = await picker.locator('option').evaluateAll((os) => os.map((o) => ({ value: o.value, text: o.textContent })));
+    assert.deepEqual(options.map((o) => o.value), ['', ...index.models.map((m) => `../models/out/${m.file}`)]);
+    assert.equal(await picker.inputValue(), `../models/out/${model(DEFAULT_MODEL).file}`, 'the default model is shown as picked');
+    const m = index.models.find((x) => x.name !== DEFAULT_MODEL);
+    assert.match(options.find((o) => o.value.endsWith(m.file)).text, new RegExp(`^${m.name} \\(${m.points.toLocaleString('en-US')} points\\)$`));
+    await picker.selectOption(`../models/out/${m.file}`);
+    await page.waitForFunction((src) => window.__ptz.state === 'done' && window.__ptz.src === src, `../models/out/${m.file}`);
+    const r = await page.evaluate(() => ({ ...window.__ptz }));
+    assert.equal(r.points, m.points);
+    assert.equal(new URL(page.url()).searchParams.get('src'), `../models/out/${m.file}`);
+    assert.ok(new URL(page.url()).searchParams.has('test'), 'other parameters are kept');
+    // A file from elsewhere shows as "other file".
+    const other = await page.evaluate((url) => window.__ptzLoad(url).then((st) => ({ ...st })), `../models/out/${m.file}?copy`);
+    assert.equal(other.state, 'done');
+    assert.equal(await picker.inputValue(), '');
+    assert.deepEqual(page.problems, []);
+  } finally {
+    await page.close();
+  }
+  // Served without the index (as an embedder might): no picker, the viewer works as before.
+  const bare = await newPage(browser);
+  try {
+    await bare.route('**/models/out/index.json', (route) => route.fulfill({ status: 404, body: 'not here' }));
+    await bare.goto(`${base}web/index.html?test`);
+    assert.equal(await settle(bare), 'done');
+    assert.equal(await bare.evaluate(() => window.__ptz.points), model(DEFAULT_MODEL).points);
+    assert.equal(await bare.locator('#model').isVisible(), false);
+    assert.deepEqual(bare.problems.filter((p) => !/404/.test(p)), []);
+  } finally {
+    await bare.close();
+  }
+});
+
 test('viewer shows errors for corrupt and missing files, then loads a good file', { timeout: 60000 }, async () => {
   const good = fs.readFileSync(path.join(ROOT, 'models/out', model(DEFAULT_MODEL).file));
   const corrupt = Buffer.from(good);
