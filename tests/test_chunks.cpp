@@ -1,6 +1,7 @@
 // Chunks: a cloud over EncodeOptions::chunk_points unique points is cut into
 // slabs, each an independently decodable chunk; the decoder may take them on
-// threads (DecodeLimits::threads) and gives the same points in the same order.
+// threads (DecodeLimits::threads) and gives the same points in the same order, and
+// decode_chunks() decodes a range of them (for workers that share no memory).
 #include <catch2/catch.hpp>
 
 #include <algorithm>
@@ -134,4 +135,58 @@ TEST_CASE("chunks: a cut never splits one coordinate, so slabs may be fewer than
   CHECK(e.stats.chunks == 2);
   const ptz::Cloud c = decode_or_fail(e.file);
   CHECK(decoded_grid(c) == expected_grid(p, c.header));
+}
+
+TEST_CASE("chunks: decode_chunks gives a range of chunks; a partition's ranges in order are decode()", "[chunks]") {
+  const Points p = concat(wavy_grid(120, 100), plane_grid(20, 20, 0.01));  // a sheet and a plane across it: 12,400 points
+  const Encoded e = encode_chunked(p, 2000, ptz::Coder::radial);
+  ptz::Header h;
+  REQUIRE(ptz::read_header(e.file.data(), e.file.size(), h).ok());
+  REQUIRE(h.chunks >= 6);
+  const ptz::Cloud whole = decode_or_fail(e.file);
+  for (int threads : {1, 3}) {
+    INFO("threads " << threads);
+    ptz::DecodeLimits limits;
+    limits.threads = threads;
+    // Three uneven ranges covering every chunk.
+    const uint32_t cuts[] = {0, 1, h.chunks - 2, h.chunks};
+    std::vector<uint32_t> joined;
+    uint64_t points = 0;
+    for (int r = 0; r < 3; ++r) {
+      ptz::Cloud part;
+      ptz::Status s = ptz::decode_chunks(e.file.data(), e.file.size(), cuts[r], cuts[r + 1] - cuts[r], part, limits);
+      REQUIRE(s.ok());
+      CHECK(part.header.points == h.points);  // the file's header
+      points += part.size();
+      joined.insert(joined.end(), part.q.begin(), part.q.end());
+    }
+    CHECK(points == h.points);
+    CHECK(joined == whole.q);
+  }
+  // One chunk alone is what its slice of decode()'s output is.
+  ptz::Cloud second;
+  REQUIRE(ptz::decode_chunks(e.file.data(), e.file.size(), 1, 1, second).ok());
+  ptz::Cloud first;
+  REQUIRE(ptz::decode_chunks(e.file.data(), e.file.size(), 0, 1, first).ok());
+  REQUIRE(first.q.size() + second.q.size() <= whole.q.size());
+  CHECK(std::equal(second.q.begin(), second.q.end(), whole.q.begin() + long(first.q.size())));
+
+  // Ranges outside the file, and limits that apply to the range only.
+  ptz::Cloud out;
+  out.q.assign(30, 7);
+  for (auto [f, n] : {std::pair<uint32_t, uint32_t>{0, 0}, {h.chunks, 1}, {h.chunks - 1, 2}, {1, UINT32_MAX}}) {
+    INFO(f << " + " << n);
+    ptz::Status s = ptz::decode_chunks(e.file.data(), e.file.size(), f, n, out);
+    CHECK_FALSE(s.ok());
+    CHECK(s.message.find("asked for, but the file holds " + std::to_string(h.chunks)) != std::string::npos);
+    CHECK(out.q.empty());
+  }
+  ptz::DecodeLimits tight;
+  tight.max_points = second.size();
+  CHECK(ptz::decode_chunks(e.file.data(), e.file.size(), 1, 1, out, tight).ok());
+  CHECK_FALSE(ptz::decode(e.file.data(), e.file.size(), out, tight).ok());
+  // The whole file is checked: a damaged byte in another chunk fails the range too.
+  std::vector<uint8_t> bad = e.file;
+  bad[bad.size() - 10] ^= 0x20;
+  CHECK_FALSE(ptz::decode_chunks(bad.data(), bad.size(), 0, 1, out).ok());
 }

@@ -111,6 +111,41 @@ TEST_CASE("decoder: the point limit is enforced before decoding", "[hostile]") {
   CHECK_FALSE(ptz::decode(f.data(), f.size(), c, limits).ok());
 }
 
+TEST_CASE("decoder: the memory limit holds the output up front and the walk's frames as it deepens", "[hostile]") {
+  // A line of points makes a tree that is one path: its walk needs a frame a vertex.
+  Points line;
+  for (int i = 0; i < 3000; ++i) line.insert(line.end(), {i * 1.0, i * 0.5, 0.0});
+  // A sheet makes a shallow tree: its walk needs far fewer frames than vertices.
+  const Points sheet = wavy_grid(120, 100);
+  for (const Points* p : std::vector<const Points*>{&line, &sheet}) {
+    const std::vector<uint8_t> f = encode_or_fail(*p, ptz::Coder::axial);
+    ptz::Header h;
+    REQUIRE(ptz::read_header(f.data(), f.size(), h).ok());
+    const uint64_t output = h.points * 12 + h.unique_points;
+    ptz::DecodeLimits limits;
+    ptz::Cloud c;
+    limits.max_memory = output - 1;  // not even the output
+    ptz::Status s = ptz::decode(f.data(), f.size(), c, limits);
+    CHECK_FALSE(s.ok());
+    CHECK(s.message == "decoding would need more memory than the limit");
+    // The output and frames for a quarter of the vertices: enough for the sheet (its
+    // stack, grown by doubling, reaches 2,048 frames), not for the line (4,096).
+    limits.max_memory = output + h.unique_points / 4 * 64;
+    s = ptz::decode(f.data(), f.size(), c, limits);
+    if (p == &line) {
+      CHECK_FALSE(s.ok());
+      CHECK(s.message == "decoding would need more memory than the limit");
+      CHECK(c.q.empty());
+    } else {
+      CHECK(s.ok());
+      CHECK(decoded_grid(c) == expected_grid(*p, c.header));
+    }
+    // With room for a frame a vertex every tree decodes.
+    limits.max_memory = output + h.unique_points * 64 + 4096;
+    CHECK(ptz::decode(f.data(), f.size(), c, limits).ok());
+  }
+}
+
 TEST_CASE("decoder: every input the fuzzer ever crashed on now fails cleanly", "[hostile][fuzz]") {
   DIR* dir = opendir(PTZ_FUZZ_REGRESSIONS);
   REQUIRE(dir != nullptr);

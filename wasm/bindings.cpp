@@ -2,6 +2,10 @@
 //
 //   decode(bytes)          -> {count, positions: Float32Array view, origin, step, bits, bounds, ...}
 //   decodeQuantized(bytes) -> {count, grid: Uint32Array view of x,y,z grid coordinates, ...}
+//   decodeChunks(bytes, first, n), decodeQuantizedChunks(bytes, first, n)
+//                          -> the same for chunks [first, first + n) only (count and bounds
+//                             are theirs, the other fields the file's): a page's workers
+//                             can each take some of a file's chunks
 //   readHeader(bytes)      -> header fields only
 //   release()              frees the buffers the views alias
 //   warmUp()               decodes the built-in warm-up scan (see below); returns the points decoded
@@ -75,19 +79,23 @@ val header_object(const ptz::Header& h) {
   o.set("treeBytes", double(h.tree_bytes));
   o.set("geometryBytes", double(h.geometry_bytes));
   o.set("duplicateBytes", double(h.duplicate_bytes));
+  o.set("chunks", double(h.chunks));
   return o;
 }
 
-// Decodes into g_cloud and describes the result; on failure returns an {error} object.
-bool decode_into_cloud(const std::string& bytes, val& out, bool for_float) {
+// Decodes into g_cloud (every chunk, or chunks [first, first + count) when `range`)
+// and describes the result; on failure returns an {error} object.
+bool decode_into_cloud(const std::string& bytes, val& out, bool for_float, bool range = false, uint32_t first = 0,
+                       uint32_t count = 0) {
   release();
   ptz::DecodeLimits limits;
   // decode() keeps q (12 bytes a point); decode() for floats adds 12 more a point.
   limits.max_memory = for_float ? kWasmMaxMemory / 2 : kWasmMaxMemory;
   limits.max_points = limits.max_memory / 12;
   ptz::DecodeStats stats;
-  const ptz::Status status = ptz::decode(reinterpret_cast<const uint8_t*>(bytes.data()), bytes.size(),
-                                         g_cloud, limits, &stats);
+  const auto* data = reinterpret_cast<const uint8_t*>(bytes.data());
+  const ptz::Status status = range ? ptz::decode_chunks(data, bytes.size(), first, count, g_cloud, limits, &stats)
+                                   : ptz::decode(data, bytes.size(), g_cloud, limits, &stats);
   if (!status.ok()) {
     release();
     out = error_object(status.message);
@@ -125,21 +133,52 @@ bool decode_into_cloud(const std::string& bytes, val& out, bool for_float) {
   return true;
 }
 
-val decode(const std::string& bytes) {
-  val out = val::undefined();
-  if (!decode_into_cloud(bytes, out, true)) return out;
-  const size_t n = g_cloud.size();
-  g_positions.resize(n * 3);
+// The float positions of g_cloud, relative to the origin, as a view in `out`.
+void hand_out_positions(val& out) {
+  g_positions.resize(g_cloud.q.size());
   ptz::dequantize(g_cloud, g_positions.data(), /*relative=*/true);
   free_vector(g_cloud.q);  // only the floats are handed out
   out.set("positions", val(emscripten::typed_memory_view(g_positions.size(), g_positions.data())));
+}
+
+val decode(const std::string& bytes) {
+  val out = val::undefined();
+  if (decode_into_cloud(bytes, out, true)) hand_out_positions(out);
   return out;
 }
 
 val decodeQuantized(const std::string& bytes) {
   val out = val::undefined();
-  if (!decode_into_cloud(bytes, out, false)) return out;
-  out.set("grid", val(emscripten::typed_memory_view(g_cloud.q.size(), g_cloud.q.data())));
+  if (decode_into_cloud(bytes, out, false)) out.set("grid", val(emscripten::typed_memory_view(g_cloud.q.size(), g_cloud.q.data())));
+  return out;
+}
+
+// JavaScript numbers in: a negative, fractional or too large chunk index is an
+// error here rather than a wrapped-round uint32_t.
+bool chunk_range(double first, double n, uint32_t& f, uint32_t& c, val& out) {
+  if (!(first >= 0 && first <= 4294967295.0 && n >= 1 && n <= 4294967295.0 && first == double(uint32_t(first)) &&
+        n == double(uint32_t(n)))) {
+    release();  // as a failed decode does
+    out = error_object("chunk range must be whole numbers, first >= 0 and count >= 1");
+    return false;
+  }
+  f = uint32_t(first);
+  c = uint32_t(n);
+  return true;
+}
+
+val decodeChunks(const std::string& bytes, double first, double n) {
+  val out = val::undefined();
+  uint32_t f, c;
+  if (chunk_range(first, n, f, c, out) && decode_into_cloud(bytes, out, true, true, f, c)) hand_out_positions(out);
+  return out;
+}
+
+val decodeQuantizedChunks(const std::string& bytes, double first, double n) {
+  val out = val::undefined();
+  uint32_t f, c;
+  if (chunk_range(first, n, f, c, out) && decode_into_cloud(bytes, out, false, true, f, c))
+    out.set("grid", val(emscripten::typed_memory_view(g_cloud.q.size(), g_cloud.q.data())));
   return out;
 }
 
@@ -184,6 +223,8 @@ double heapBytes() { return double(emscripten_get_heap_size()); }
 EMSCRIPTEN_BINDINGS(ptz) {
   emscripten::function("decode", &decode);
   emscripten::function("decodeQuantized", &decodeQuantized);
+  emscripten::function("decodeChunks", &decodeChunks);
+  emscripten::function("decodeQuantizedChunks", &decodeQuantizedChunks);
   emscripten::function("readHeader", &readHeader);
   emscripten::function("release", &release);
   emscripten::function("warmUp", &warm_up);

@@ -82,7 +82,7 @@ class PTZLoader extends Loader {
 
   /** Decodes to the integer grid coordinates instead: resolves to {grid: Uint32Array, info}. */
   decodeQuantized(buffer) {
-    return this._runTask(buffer, { quantized: true }).then((m) => ({ grid: m.grid, info: m.info }));
+    return this._decode(buffer, true).then((m) => ({ grid: m.grid, info: m.info }));
   }
 
   decodeGeometry(buffer) {
@@ -91,9 +91,27 @@ class PTZLoader extends Loader {
     }
     // A buffer can be transferred only once: decoding it again returns the same task.
     if (_taskCache.has(buffer)) return _taskCache.get(buffer);
-    const pending = this._runTask(buffer, {}).then((message) => this._createGeometry(message));
+    const pending = this._decode(buffer, false).then((message) => this._createGeometry(message));
     _taskCache.set(buffer, pending);
     return pending;
+  }
+
+  // One task; or, for a file of several chunks (ptz cuts clouds of over a million
+  // points) and a pool of several workers, one task per worker, each over a run of
+  // the chunks with about the same number of points, joined in chunk order.  Each
+  // worker gets its own copy of the file: workers share no memory.
+  _decode(buffer, quantized) {
+    const split = buffer instanceof ArrayBuffer && this.workerLimit > 1 ? chunkRanges(buffer, this.workerLimit) : null;
+    if (!split) return this._runTask(buffer, quantized ? { quantized: true } : {});
+    const { ranges, points } = split;
+    const copies = ranges.map((_, i) => (i === ranges.length - 1 ? buffer : buffer.slice(0)));
+    const tasks = ranges.map((chunks, i) => this._runTask(copies[i], { quantized, chunks }));
+    // The joined array is made while the workers decode (once they have their
+    // messages): a fresh array's pages are touched as it is zeroed, which costs as
+    // much as copying into it.
+    const joined = new Promise((resolve) => setTimeout(resolve, 0))
+      .then(() => (quantized ? new Uint32Array(points * 3) : new Float32Array(points * 3)));
+    return Promise.all([joined, ...tasks]).then(([array, ...parts]) => joinParts(parts, quantized, array));
   }
 
   _runTask(buffer, options) {
@@ -207,6 +225,74 @@ class PTZLoader extends Loader {
     this.workerPool.length = 0;
     return this;
   }
+}
+
+// The chunk runs [first, count] to give `workers` workers and the file's point count,
+// from its chunk table (FORMAT.md, sections 1.1 and 1.2); or null for one task: one
+// chunk, one worker, or bytes that are not a well-formed table (the worker then
+// reports the error).
+function chunkRanges(buffer, workers) {
+  if (buffer.byteLength < 68) return null;
+  const view = new DataView(buffer);
+  if (view.getUint32(0, false) !== 0x8950545A || view.getUint8(4) !== 1) return null;
+  const chunks = view.getUint32(20, true);
+  if (chunks < 2 || 64 + 40 * chunks + 4 > buffer.byteLength) return null;
+  const points = [];
+  let total = 0;
+  for (let i = 0; i < chunks; i++) {
+    const n = view.getUint32(64 + 40 * i, true) + view.getUint32(64 + 40 * i + 4, true) * 2 ** 32;
+    points.push(n);
+    total += n;
+  }
+  const parts = Math.min(workers, chunks);
+  const ranges = [];
+  let first = 0, done = 0;
+  for (let i = 0; i < chunks; i++) {
+    done += points[i];
+    const left = chunks - i - 1, wanted = parts - ranges.length - 1;   // chunks still to place, runs still to open
+    if (wanted === 0) continue;
+    if (left === wanted || done >= (total * (ranges.length + 1)) / parts) {
+      ranges.push([first, i + 1 - first]);
+      first = i + 1;
+    }
+  }
+  ranges.push([first, chunks - first]);
+  return ranges.length > 1 && total <= 2 ** 31 ? { ranges, points: total } : null;
+}
+
+// One decode result from the parts of a split one: the arrays end to end (in
+// `joined`, made beforehand for the file's point count), the counts
+// and predictor tallies summed, the bounds merged; decodeMs and copyMs are the slowest
+// part's (the time the parts took side by side), and `workers` says how many there were.
+function joinParts(parts, quantized, joined) {
+  const key = quantized ? 'grid' : 'positions';
+  const length = parts.reduce((n, p) => n + p[key].length, 0);
+  const array = joined.length === length ? joined : quantized ? new Uint32Array(length) : new Float32Array(length);
+  let at = 0;
+  for (const p of parts) {
+    array.set(p[key], at);
+    at += p[key].length;
+  }
+  const info = { ...parts[0].info, count: at / 3, workers: parts.length };
+  const merge = (name) => {
+    if (!parts.every((p) => p.info[name])) return;
+    const min = [...parts[0].info[name].min], max = [...parts[0].info[name].max];
+    for (const p of parts)
+      for (let k = 0; k < 3; k++) {
+        min[k] = Math.min(min[k], p.info[name].min[k]);
+        max[k] = Math.max(max[k], p.info[name].max[k]);
+      }
+    info[name] = { min, max };
+  };
+  merge('bounds');
+  merge('gridBounds');
+  if (parts.every((p) => Array.isArray(p.info.predictors)))
+    info.predictors = parts[0].info.predictors.map((_, k) => parts.reduce((n, p) => n + p.info.predictors[k], 0));
+  return {
+    [key]: array, info,
+    decodeMs: Math.max(...parts.map((p) => p.decodeMs)),
+    copyMs: Math.max(...parts.map((p) => p.copyMs)),
+  };
 }
 
 export { PTZLoader };

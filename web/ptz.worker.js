@@ -3,7 +3,8 @@
  * Messages in:
  *   {type: 'init', decoderPath}            folder (absolute URL) holding ptz_decoder.js + .wasm;
  *                                          loads and warms up the decoder at once
- *   {type: 'decode', id, buffer, quantized} buffer: ArrayBuffer of a .ptz file (transferred)
+ *   {type: 'decode', id, buffer, quantized, chunks}  buffer: ArrayBuffer of a .ptz file (transferred);
+ *                                          chunks (optional): [first, count], decode only those
  *   {type: 'bench', id, buffer, runs, warmup}  decode `warmup + runs` times, report per-run ms
  * Messages out (every request gets exactly one answer, the worker never dies on bad input):
  *   {type: 'ready', warmUpPoints}          once the decoder is loaded and warmed up (no id)
@@ -58,9 +59,11 @@ function infoOf(result) {
   return info;
 }
 
-function decodeOnce(m, bytes, quantized) {
+function decodeOnce(m, bytes, quantized, chunks) {
   const t0 = performance.now();
-  const result = quantized ? m.decodeQuantized(bytes) : m.decode(bytes);
+  const result = chunks
+    ? (quantized ? m.decodeQuantizedChunks(bytes, chunks[0], chunks[1]) : m.decodeChunks(bytes, chunks[0], chunks[1]))
+    : (quantized ? m.decodeQuantized(bytes) : m.decode(bytes));
   const t1 = performance.now();
   if (result.error !== undefined) {
     m.release();
@@ -78,7 +81,9 @@ async function handle(message) {
   const bytes = new Uint8Array(message.buffer);
   try {
     if (message.type === 'decode') {
-      const r = decodeOnce(m, bytes, !!message.quantized);
+      const chunks = message.chunks === undefined ? null : message.chunks;
+      if (chunks !== null && !(Array.isArray(chunks) && chunks.length === 2)) throw new Error('chunks must be [first, count]');
+      const r = decodeOnce(m, bytes, !!message.quantized, chunks);
       const reply = { type: 'decode', id: message.id, info: r.info, decodeMs: r.decodeMs, copyMs: r.copyMs };
       reply[message.quantized ? 'grid' : 'positions'] = r.array;
       self.postMessage(reply, [r.array.buffer]);

@@ -26,9 +26,10 @@ const camera = new THREE.PerspectiveCamera(45, 1, 0.01, 1000);
 const controls = new OrbitControls(camera, canvas);
 controls.addEventListener('change', render);
 
-// One file at a time: one worker is enough.  It starts now, so that it has loaded
-// and warmed up the decoder by the time the first file has downloaded.
-const loader = new PTZLoader().setWorkerLimit(1).preload();
+// One file at a time, but a file of several chunks (over a million points) is
+// spread over up to four workers, one per core.  The first starts now, so that it
+// has loaded and warmed up the decoder by the time the first file has downloaded.
+const loader = new PTZLoader().setWorkerLimit(Math.max(1, Math.min(4, navigator.hardwareConcurrency || 1))).preload();
 
 // Round splats with a world-space diameter, attenuated by perspective, coloured by height.
 const material = new THREE.ShaderMaterial({
@@ -182,7 +183,8 @@ function showStats(s) {
   $('s-bpp').textContent = s.bpp !== undefined ? s.bpp.toFixed(2) : '–';
   $('s-bits').textContent = s.bits !== undefined ? `${s.bits} bits, step ${s.step.toPrecision(3)}` : '–';
   $('s-download').textContent = s.downloadMs !== undefined ? `${s.downloadMs.toFixed(1)} ms` : '–';
-  $('s-decode').textContent = s.decodeMs !== undefined ? `${s.decodeMs.toFixed(1)} ms` : '–';
+  $('s-decode').textContent = s.decodeMs === undefined ? '–'
+    : `${s.decodeMs.toFixed(1)} ms${s.workers > 1 ? `, ${s.workers} workers side by side` : ''}`;
   $('s-speed').textContent = s.mpps !== undefined ? `${s.mpps.toFixed(1)} M points/s` : '–';
 }
 
@@ -235,7 +237,7 @@ async function load(source) {
     const result = {
       state: 'done', src: name, points: count, bytes, bpp: count ? (bytes * 8) / count : 0,
       bits: info.bits, step: info.step, origin: info.origin, parts: info.parts, uniquePoints: info.uniquePoints,
-      downloadMs, decodeMs: info.decodeMs, copyMs: info.copyMs, roundTripMs: totalDecodeMs,
+      downloadMs, decodeMs: info.decodeMs, copyMs: info.copyMs, roundTripMs: totalDecodeMs, workers: info.workers || 1,
       mpps: info.decodeMs > 0 ? count / info.decodeMs / 1000 : undefined,
       glRenderer: glRendererName(),
       // Reading the pixels back stalls the GPU: only for tests (?test) or on demand (__ptzLitPixels()).

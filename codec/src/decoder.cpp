@@ -29,9 +29,9 @@ struct Frame {
 class ChunkDecoder {
  public:
   ChunkDecoder(const ChunkEntry& c, const uint8_t* payload, Coder coder, ContextSet contexts, int bits,
-               std::vector<uint32_t>& out,
-               DecodeStats* stats)
-      : chunk_(c), coder_(coder), maxq_((int64_t(1) << bits) - 1), bits_(bits), out_(out), stats_(stats),
+               std::vector<uint32_t>& out, uint64_t stack_bytes, DecodeStats* stats)
+      : chunk_(c), coder_(coder), maxq_((int64_t(1) << bits) - 1), bits_(bits), out_(out),
+        stack_frames_(stack_bytes / sizeof(Frame)), stats_(stats),
         tree_(payload, c.tree_bytes),
         geom_(payload + c.tree_bytes, c.geometry_bytes),
         has_dups_(c.points != c.unique_points), m_(contexts) {
@@ -151,7 +151,12 @@ class ChunkDecoder {
       // Room for one more frame first, so that the reference to the parent stays
       // valid across the write below (no per-point copy of the frame).
       if (depth == stack_.size()) {
-        stack_.resize(std::max(depth + 1, std::min(depth * 2, size_t(chunk_.unique_points) + 1)));
+        const size_t grown = std::max(depth + 1, std::min(depth * 2, size_t(chunk_.unique_points) + 1));
+        // A tree as deep as this needs more memory than the caller allows (checked here,
+        // as the walk gets there, rather than up front for the worst case, a tree that
+        // is a single path: real trees are far shallower).
+        if (grown > stack_frames_) return Status::error("decoding would need more memory than the limit");
+        stack_.resize(grown);
         frames = stack_.data();
         continue;  // f was invalidated; take it again
       }
@@ -180,6 +185,7 @@ class ChunkDecoder {
   int64_t maxq_;
   int bits_;
   std::vector<uint32_t>& out_;
+  uint64_t stack_frames_;  // most frames the walk may hold
   DecodeStats* stats_;
   RangeDecoder tree_, geom_;
   bool has_dups_;
@@ -191,20 +197,21 @@ class ChunkDecoder {
   uint32_t prev_extra_ = 0;
 };
 
-// One chunk's points, appended to `q`.  The models are large (about 140 KB): they
-// are kept off the stack, which is small in WebAssembly builds.
+// One chunk's points, appended to `q`, its walk's frames in at most `stack_bytes`.
+// The models are large (about 140 KB): they are kept off the stack, which is small in
+// WebAssembly builds.
 Status decode_chunk(const ChunkEntry& c, const uint8_t* payload, const Header& h, std::vector<uint32_t>& q,
-                    DecodeStats* stats) {
-  auto dec = std::make_unique<ChunkDecoder>(c, payload, h.coder, h.contexts, h.bits, q, stats);
+                    uint64_t stack_bytes, DecodeStats* stats) {
+  auto dec = std::make_unique<ChunkDecoder>(c, payload, h.coder, h.contexts, h.bits, q, stack_bytes, stats);
   return dec->run();
 }
 
 #ifndef __EMSCRIPTEN__  // no threads in the WebAssembly build
-// Each chunk into a buffer of its own, on up to `threads` threads, then all of them
-// into `q` in chunk order; the first failing chunk's error is the result.
-Status decode_chunks_in_parallel(const FileLayout& layout, const std::vector<const uint8_t*>& start, int threads,
-                                 std::vector<uint32_t>& q, DecodeStats* stats) {
-  const size_t n = layout.chunks.size();
+// Chunks [first, first + n) each into a buffer of its own, on up to `threads`
+// threads, then all of them into `q` in chunk order; the first failing chunk's error
+// is the result.
+Status decode_chunks_in_parallel(const FileLayout& layout, const std::vector<const uint8_t*>& start, size_t first,
+                                 size_t n, int threads, std::vector<uint32_t>& q, DecodeStats* stats) {
   std::vector<std::vector<uint32_t>> parts(n);
   std::vector<Status> status(n, Status::success());
   std::vector<DecodeStats> part_stats(n);
@@ -212,10 +219,13 @@ Status decode_chunks_in_parallel(const FileLayout& layout, const std::vector<con
   for (size_t i = 0; i < n; ++i) all[i] = i;
   try {  // no exception leaves the library: a thread that cannot start, or memory
     parallel_for_each(all, threads, [&](size_t i) {
-      const ChunkEntry& c = layout.chunks[i];
+      const ChunkEntry& c = layout.chunks[first + i];
       // As decode() does for the whole file: room for what the chunk's bytes make plausible.
       parts[i].reserve(size_t(std::min<uint64_t>(c.points, c.stream_bytes() * 64)) * 3);
-      status[i] = decode_chunk(c, start[i], layout.header, parts[i], stats ? &part_stats[i] : nullptr);
+      // Unbounded frames: this path is taken only when every chunk's deepest possible
+      // walk fits beside the output twice (decode_chunks), so no limit can be reached.
+      status[i] = decode_chunk(c, start[first + i], layout.header, parts[i], UINT64_MAX,
+                               stats ? &part_stats[i] : nullptr);
     });
   } catch (const std::bad_alloc&) {
     return Status::error("out of memory while decoding");
@@ -233,21 +243,28 @@ Status decode_chunks_in_parallel(const FileLayout& layout, const std::vector<con
 }
 #endif
 
-// Every chunk, in table order; natively on threads when the limits allow it (held
-// apart and then copied, a file's points take twice their memory there).
-Status decode_chunks(const FileLayout& layout, const uint8_t* payload, const DecodeLimits& limits, uint64_t memory,
-                     std::vector<uint32_t>& q, DecodeStats* stats) {
+// Chunks [first, first + n), in table order, which decode to `points` points of
+// `unique` vertices.  Natively on threads when the limits allow their output twice
+// (held apart and then copied) beside the deepest walks they could need, one frame a
+// vertex, so that threads never fail where one thread would not; otherwise one at a
+// time, each walk's frames in what the limit leaves beside the output.
+Status decode_chunks(const FileLayout& layout, const uint8_t* payload, size_t first, size_t n, uint64_t points,
+                     uint64_t unique, const DecodeLimits& limits, std::vector<uint32_t>& q, DecodeStats* stats) {
+  const uint64_t output = points * 12 + unique;  // the points, and a child symbol a vertex at most
   std::vector<const uint8_t*> start;  // each chunk's payload
   for (const ChunkEntry& c : layout.chunks) {
     start.push_back(payload);
     payload += c.stream_bytes();
   }
 #ifndef __EMSCRIPTEN__
-  if (layout.chunks.size() > 1 && limits.threads > 1 && memory + layout.header.points * 12 <= limits.max_memory)
-    return decode_chunks_in_parallel(layout, start, limits.threads, q, stats);
+  if (n > 1 && limits.threads > 1 && limits.max_memory / 2 >= output &&
+      (limits.max_memory - 2 * output) / sizeof(Frame) >= unique)
+    return decode_chunks_in_parallel(layout, start, first, n, limits.threads, q, stats);
 #endif
-  for (size_t i = 0; i < layout.chunks.size(); ++i)
-    if (Status s = decode_chunk(layout.chunks[i], start[i], layout.header, q, stats); !s.ok()) return s;
+  for (size_t i = first; i < first + n; ++i)
+    if (Status s = decode_chunk(layout.chunks[i], start[i], layout.header, q, limits.max_memory - output, stats);
+        !s.ok())
+      return s;
   return Status::success();
 }
 
@@ -260,7 +277,45 @@ Status read_header(const uint8_t* data, size_t size, Header& out) {
   return s;
 }
 
-Status decode(const uint8_t* data, size_t size, Cloud& out, const DecodeLimits& limits, DecodeStats* stats) {
+namespace {
+
+// Chunks [first, first + count) of a file whose container `read_container` has
+// checked, into `out` (see decode()).
+Status decode_range(const uint8_t* data, size_t size, const FileLayout& layout, uint32_t first, uint32_t count,
+                    std::vector<uint32_t>& q, Cloud& out, const DecodeLimits& limits, DecodeStats* stats) {
+  const uint64_t chunks = layout.chunks.size();
+  if (count == 0 || first >= chunks || count > chunks - first)
+    return Status::error("chunks " + std::to_string(first) + " to " + std::to_string(uint64_t(first) + count) +
+                         " asked for, but the file holds " + std::to_string(chunks));
+  uint64_t points = 0, unique = 0;
+  for (uint32_t i = first; i < first + count; ++i) {
+    points += layout.chunks[i].points;
+    unique += layout.chunks[i].unique_points;
+  }
+  if (points > limits.max_points)
+    return Status::error("file holds " + std::to_string(points) + " points, more than the limit of " +
+                         std::to_string(limits.max_points));
+  // The output up front (and a child symbol a vertex, at most); the walk's frames are
+  // checked as it grows (ChunkDecoder).
+  if (points > limits.max_memory / 12 || points * 12 + unique > limits.max_memory)  // (no overflow: unique <= points)
+    return Status::error("decoding would need more memory than the limit");
+  // The header's count is not trusted with memory: reserve only what the file's
+  // size makes plausible (a point costs well over 1/64 of a byte unless it is a
+  // duplicate) and let the vector grow with the points actually decoded, so a
+  // short file that claims many points fails before it allocates much.
+  q.reserve(size_t(std::min<uint64_t>(points, uint64_t(size) * 64)) * 3);
+  if (stats) *stats = DecodeStats{};
+  if (Status s = decode_chunks(layout, data + layout.payload_offset, first, count, points, unique, limits, q, stats);
+      !s.ok())
+    return s;
+  out.header = layout.header;
+  out.q = std::move(q);
+  return Status::success();
+}
+
+// What decode() (`whole`: every chunk) and decode_chunks() share.
+Status decode_file(const uint8_t* data, size_t size, uint32_t first, uint32_t count, bool whole, Cloud& out,
+                   const DecodeLimits& limits, DecodeStats* stats) {
   // A caller decoding file after file into one Cloud keeps its buffer (no new pages
   // to fault in); whatever happens, `out` is empty unless the decode succeeds.
   std::vector<uint32_t> q;
@@ -269,23 +324,19 @@ Status decode(const uint8_t* data, size_t size, Cloud& out, const DecodeLimits& 
   out = Cloud{};
   FileLayout layout;
   if (Status s = read_container(data, size, layout); !s.ok()) return s;
-  const Header& h = layout.header;
-  if (h.points > limits.max_points)
-    return Status::error("file holds " + std::to_string(h.points) + " points, more than the limit of " +
-                         std::to_string(limits.max_points));
-  // Output plus, at worst, one stack frame per vertex (a tree that is a single path).
-  const uint64_t memory = h.points * 12 + h.unique_points * (sizeof(Frame) + 1);
-  if (memory > limits.max_memory) return Status::error("decoding would need more memory than the limit");
-  // The header's count is not trusted with memory: reserve only what the file's
-  // size makes plausible (a point costs well over 1/64 of a byte unless it is a
-  // duplicate) and let the vector grow with the points actually decoded, so a
-  // short file that claims many points fails before it allocates much.
-  q.reserve(size_t(std::min<uint64_t>(h.points, uint64_t(size) * 64)) * 3);
-  if (stats) *stats = DecodeStats{};
-  if (Status s = decode_chunks(layout, data + layout.payload_offset, limits, memory, q, stats); !s.ok()) return s;
-  out.header = h;
-  out.q = std::move(q);
-  return Status::success();
+  if (whole) count = uint32_t(layout.chunks.size());
+  return decode_range(data, size, layout, first, count, q, out, limits, stats);
+}
+
+}  // namespace
+
+Status decode(const uint8_t* data, size_t size, Cloud& out, const DecodeLimits& limits, DecodeStats* stats) {
+  return decode_file(data, size, 0, 0, true, out, limits, stats);
+}
+
+Status decode_chunks(const uint8_t* data, size_t size, uint32_t first, uint32_t count, Cloud& out,
+                     const DecodeLimits& limits, DecodeStats* stats) {
+  return decode_file(data, size, first, count, false, out, limits, stats);
 }
 
 void dequantize(const Cloud& cloud, float* xyz, bool relative) {

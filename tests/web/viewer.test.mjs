@@ -2,11 +2,13 @@
 // Needs: web/lib/ptz_decoder.{js,wasm} (sh wasm/build.sh) and models/out (sh models/build.sh).
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
+import { execFileSync } from 'node:child_process';
 import fs from 'node:fs';
+import os from 'node:os';
 import path from 'node:path';
 import { serve } from '../../tools/serve.mjs';
 import { launch, newPage, settle } from '../../tools/browser.mjs';
-import { ROOT, WASM_BIN, findPoints, hasNative, nativeInfo, readIndex } from '../../tools/ptz-node.mjs';
+import { ROOT, WASM_BIN, findPoints, hasNative, nativeInfo, ptzBin, readIndex } from '../../tools/ptz-node.mjs';
 
 const ARTIFACTS = path.join(ROOT, 'test-artifacts');
 const DEFAULT_MODEL = 'bunny-scan00';
@@ -279,6 +281,64 @@ test('PTZLoader: loadAsync, parseAsync, worker pool, bounds, errors, dispose', {
     assert.ok(r.gridIsU32);
     assert.equal(r.workersAfterDispose, 0);
     assert.deepEqual(page.problems.filter((p) => !/404/.test(p)), []);
+  } finally {
+    await page.close();
+  }
+});
+
+test('PTZLoader: a file of several chunks is spread over the pool and joins to exactly the one-worker result', { timeout: 90000 }, async () => {
+  assert.ok(hasNative(), 'the native CLI makes the chunked file');
+  const dir = fs.mkdtempSync(path.join(os.tmpdir(), 'ptz-split-'));
+  const file = path.join(dir, 'sheet.ptz');
+  execFileSync(ptzBin(), ['encode', '-q', '--chunk-points', '20000', path.join(ROOT, 'models', 'src', 'synth-wavy-sheet.ply'), '-o', file]);
+  const bytes = [...fs.readFileSync(file)];
+  fs.rmSync(dir, { recursive: true, force: true });
+  const page = await newPage(browser);
+  try {
+    await page.goto(`${base}web/index.html?test`);
+    await settle(page);
+    const r = await page.evaluate(async (bytes) => {
+      const { PTZLoader } = await import('/web/PTZLoader.js');
+      const buffer = () => new Uint8Array(bytes).buffer;
+      const one = new PTZLoader().setDecoderPath('/web/lib/').setWorkerLimit(1);
+      const three = new PTZLoader().setDecoderPath('/web/lib/').setWorkerLimit(3);
+      const g1 = await one.parseAsync(buffer());
+      const g3 = await three.parseAsync(buffer());
+      const q1 = await one.decodeQuantized(buffer());
+      const q3 = await three.decodeQuantized(buffer());
+      const same = (a, b) => a.length === b.length && a.every((v, i) => v === b[i]);
+      const out = {
+        count1: g1.attributes.position.count, count3: g3.attributes.position.count,
+        samePositions: same(g1.attributes.position.array, g3.attributes.position.array),
+        sameGrid: same(q1.grid, q3.grid), gridIsU32: q3.grid instanceof Uint32Array,
+        box1: [g1.boundingBox.min.toArray(), g1.boundingBox.max.toArray()],
+        box3: [g3.boundingBox.min.toArray(), g3.boundingBox.max.toArray()],
+        workers1: g1.userData.ptz.workers, workers3: g3.userData.ptz.workers, pool3: three.workerPool.length,
+        chunks: g3.userData.ptz.chunks, predictors1: g1.userData.ptz.predictors, predictors3: g3.userData.ptz.predictors,
+        taskLoad3: three.taskLoad,
+      };
+      // A damaged chunk fails the whole load, with the decoder's message.
+      const bad = new Uint8Array(bytes);
+      bad[bad.length - 10] ^= 0x20;
+      out.bad = await three.parseAsync(bad.buffer).then(() => 'resolved', (e) => String(e.message));
+      one.dispose();
+      three.dispose();
+      return out;
+    }, bytes);
+    assert.equal(r.chunks, 6);
+    assert.equal(r.count1, 120000);
+    assert.equal(r.count3, 120000);
+    assert.ok(r.samePositions, 'split positions differ from one worker');
+    assert.ok(r.sameGrid, 'split grid differs from one worker');
+    assert.ok(r.gridIsU32);
+    assert.deepEqual(r.box3, r.box1);
+    assert.deepEqual(r.predictors3, r.predictors1);
+    assert.equal(r.workers1, undefined);
+    assert.equal(r.workers3, 3);
+    assert.equal(r.pool3, 3);
+    assert.deepEqual(r.taskLoad3, [0, 0, 0]);
+    assert.match(r.bad, /^THREE\.PTZLoader: .*checksum/);
+    assert.deepEqual(page.problems, []);
   } finally {
     await page.close();
   }

@@ -8,6 +8,7 @@ import fs from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
 import { ROOT, findPoints, hasNative, loadDecoder, nativeInfo, nativeRawGrid, ptzBin, ptzFiles } from '../../tools/ptz-node.mjs';
+import { decode as specDecode } from '../../tools/spec-decoder.mjs';
 
 let m, files;
 
@@ -60,7 +61,7 @@ test('WASM grid coordinates equal the native decoder bit for bit, in decode orde
   }
 });
 
-test('a file of several chunks (ptz encode --chunk-points) decodes in WASM exactly as natively', () => {
+test('a file of several chunks (ptz encode --chunk-points) decodes in WASM exactly as natively, whole or a range of chunks at a time', () => {
   assert.ok(hasNative(), `native CLI ${ptzBin()} missing: cmake -S . -B build && cmake --build build -j2`);
   const dir = fs.mkdtempSync(path.join(os.tmpdir(), 'ptz-chunks-'));
   try {
@@ -76,6 +77,36 @@ test('a file of several chunks (ptz encode --chunk-points) decodes in WASM exact
     const native = nativeRawGrid(file);
     assert.equal(wasm.length, 3 * 120000);
     assert.ok(Buffer.from(wasm.buffer).equals(Buffer.from(native.buffer, native.byteOffset, native.byteLength)));
+
+    // decodeChunks / decodeQuantizedChunks: ranges of a partition, end to end, are the whole file.
+    const bytes = read(file);
+    const grids = [], floats = [];
+    for (const [first, count] of [[0, 1], [1, 3], [4, 2]]) {
+      const q = m.decodeQuantizedChunks(bytes, first, count);
+      assert.equal(q.error, undefined, q.error);
+      assert.equal(q.chunks, 6);
+      grids.push(q.grid.slice());
+      m.release();
+      const f = m.decodeChunks(bytes, first, count);
+      assert.equal(f.error, undefined, f.error);
+      assert.equal(f.count * 3, grids.at(-1).length);
+      floats.push(f.positions.slice());
+      m.release();
+    }
+    const joined = new Uint32Array(grids.reduce((n, g) => n + g.length, 0));
+    grids.reduce((at, g) => (joined.set(g, at), at + g.length), 0);
+    assert.ok(Buffer.from(joined.buffer).equals(Buffer.from(native.buffer, native.byteOffset, native.byteLength)));
+    const whole = m.decode(bytes).positions.slice();
+    m.release();
+    const joinedFloats = new Float32Array(whole.length);
+    floats.reduce((at, f) => (joinedFloats.set(f, at), at + f.length), 0);
+    assert.deepEqual(joinedFloats, whole);
+    for (const [first, count] of [[0, 0], [6, 1], [5, 2], [-1, 1], [0.5, 1], [0, 1.5], [2 ** 32, 1]]) {
+      const r = m.decodeChunks(bytes, first, count);
+      assert.equal(typeof r.error, 'string', `chunks ${first} + ${count}`);
+      assert.equal(r.positions, undefined);
+      m.release();
+    }
   } finally {
     fs.rmSync(dir, { recursive: true, force: true });
   }
@@ -220,7 +251,9 @@ test('views alias wasm memory: release() frees them, slice() keeps the data', ()
 // a header or chunk-table field set to an extreme, and the file re-sealed with a fresh
 // CRC-32 so that the mutant gets past the checksum to the container rules and the range
 // decoders.  WASM (wasm32: 32-bit size_t) and the native tool must agree on every one: the
-// same points in the same order, or the same error message.
+// same points in the same order, or the same error message.  So must the clean-room decoder
+// written from FORMAT.md (tools/spec-decoder.mjs), which says what makes a file invalid
+// (section 1.4): the same points, or an error (its messages are its own).
 
 const CRC_TABLE = (() => {
   const t = new Uint32Array(256);
@@ -284,7 +317,7 @@ function nativeOutcome(file, dir) {
   return { grid: new Uint32Array(buf.buffer, buf.byteOffset, buf.byteLength / 4) };
 }
 
-test('hostile input: re-sealed mutants of the fuzz seeds decode in WASM exactly as natively, or fail with the same message', () => {
+test('hostile input: re-sealed mutants of the fuzz seeds decode in WASM (and the spec decoder) exactly as natively, or fail alike', () => {
   assert.ok(hasNative(), `native CLI ${ptzBin()} missing: cmake -S . -B build && cmake --build build -j2`);
   const seeds = fs.readdirSync(path.join(ROOT, 'tests', 'fuzz', 'corpus')).filter((f) => f.endsWith('.ptz')).sort();
   assert.ok(seeds.length >= 40, `tests/fuzz/corpus holds ${seeds.length} seeds`);
@@ -299,6 +332,14 @@ test('hostile input: re-sealed mutants of the fuzz seeds decode in WASM exactly 
         fs.writeFileSync(file, b);
         const native = nativeOutcome(file, dir);
         const r = m.decodeQuantized(b);
+        let spec;
+        try { spec = specDecode(b).grid; } catch (e) { spec = e; }
+        if (native.error !== undefined) assert.ok(spec instanceof Error, `${what}: native failed (${native.error}), the spec decoder did not`);
+        else {
+          assert.ok(!(spec instanceof Error), `${what}: the spec decoder failed (${spec.message}), native did not`);
+          assert.ok(Buffer.from(spec.buffer, spec.byteOffset, spec.byteLength).equals(Buffer.from(native.grid.buffer,
+            native.grid.byteOffset, native.grid.byteLength)), `${what}: spec decoder and native points differ`);
+        }
         if (native.error !== undefined) {
           failed++;
           assert.notEqual(r.error, undefined, `${what}: native failed (${native.error}), WASM decoded ${r.count} points`);

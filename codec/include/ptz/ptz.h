@@ -111,11 +111,15 @@ struct Header {
 
 struct DecodeLimits {
   uint64_t max_points = uint64_t(1) << 28;   // 268M points
-  uint64_t max_memory = uint64_t(4) << 30;   // bytes the decoder may allocate
+  // Bytes the decoder may allocate: the output (12 a point) is checked before
+  // decoding, the walk's stack (64 bytes a level of the tree) as the walk deepens;
+  // real trees need a level for 1-35% of their vertices, a single path one for each.
+  uint64_t max_memory = uint64_t(4) << 30;
   // Chunks decoded at once, on threads of their own (1: none started).  The points
   // come out in the same order whatever the number.  On threads the output needs
-  // twice its memory for a moment; where max_memory does not allow that, and in
-  // WebAssembly builds, chunks are decoded one at a time.
+  // twice its memory for a moment, beside the deepest walks the chunks could need;
+  // where max_memory does not allow that, and in WebAssembly builds, chunks are
+  // decoded one at a time (so threads never fail where one thread would not).
   int threads = 1;
 };
 
@@ -135,6 +139,16 @@ Status read_header(const uint8_t* data, size_t size, Header& out);
 // is left empty.
 Status decode(const uint8_t* data, size_t size, Cloud& out,
               const DecodeLimits& limits = {}, DecodeStats* stats = nullptr);
+
+// Decodes chunks [first, first + count) only, for a caller that spreads a file's
+// chunks over workers of its own (the page's Web Workers, which share no memory).
+// The whole file is checked as decode() checks it; `out.header` is the file's
+// header, `out.q` the points of those chunks in the order decode() gives them, so
+// the ranges of a partition of the chunks, concatenated in order, are decode()'s
+// output.  The limits apply to those chunks' points.  A range outside the file's
+// chunks (or count 0) is an error.
+Status decode_chunks(const uint8_t* data, size_t size, uint32_t first, uint32_t count, Cloud& out,
+                     const DecodeLimits& limits = {}, DecodeStats* stats = nullptr);
 
 // World coordinates.  `relative` gives positions relative to header.origin, which
 // keeps float32 precise for georeferenced scans; otherwise absolute.
