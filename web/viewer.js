@@ -4,8 +4,10 @@
 // When the demo models' index (models/out/index.json, written by models/build.sh) can be
 // fetched, a picker lists them; picking one loads it and puts it in the URL (?src=).
 // ?up=auto|x|y|z (height axis for the colormap and the orbit), ?test (add litPixels to __ptz).
+// ?edl=0 turns off the eye-dome lighting (the depth-edge shading of Potree and CloudCompare).
 // For tests: window.__ptz holds the state of the last load, document.title is
-// 'loading' | 'done' | 'error', and window.__ptzLoad(url) loads another file.
+// 'loading' | 'done' | 'error', window.__ptzLoad(url) loads another file, and
+// window.__ptzPixels() draws and returns the canvas's RGBA bytes.
 import * as THREE from 'three';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
 import { PTZLoader } from './PTZLoader.js';
@@ -86,8 +88,89 @@ let generation = 0;
 const state = { state: 'idle' };
 window.__ptz = state;
 
+// Eye-dome lighting (Boucheny 2009, as Potree and CloudCompare draw scans): the splats
+// are drawn into a target with a depth texture, then each pixel is darkened by how
+// far it lies behind its neighbours, in log depth (so the shading does not depend on
+// the scan's scale or distance).  A point cloud has no normals to light it by; this
+// brings out its silhouettes, folds and the steps between parts, at the cost of one
+// screen pass.  Background pixels are left as they are.
+const edl = {
+  enabled: params.get('edl') !== '0',
+  target: null,
+  scene: new THREE.Scene(),
+  camera: new THREE.OrthographicCamera(-1, 1, 1, -1, 0, 1),
+  material: new THREE.ShaderMaterial({
+    uniforms: {
+      tColor: { value: null },
+      tDepth: { value: null },
+      near: { value: 0.1 },
+      far: { value: 100 },
+      texel: { value: new THREE.Vector2(1, 1) },   // one drawing-buffer pixel in uv
+      radius: { value: 1.4 },                       // neighbour distance in pixels (Potree's default)
+      strength: { value: 1.0 },
+      // The clear colour as the canvas shows it: a target stores it converted to
+      // linear, while the splats' colours are written as they are.
+      background: { value: new THREE.Vector3(...[16, 8, 0].map((b) => ((BACKGROUND.getHex() >> b) & 255) / 255)) },
+    },
+    depthTest: false,
+    depthWrite: false,
+    vertexShader: /* glsl */ `
+      varying vec2 vUv;
+      void main() { vUv = uv; gl_Position = vec4(position.xy, 0.0, 1.0); }`,
+    fragmentShader: /* glsl */ `
+      uniform sampler2D tColor;
+      uniform sampler2D tDepth;
+      uniform float near, far, radius, strength;
+      uniform vec2 texel;
+      uniform vec3 background;
+      varying vec2 vUv;
+      // log2 of the view distance; a cleared pixel (depth 1) has none.
+      float logDepth(float d) { return log2(near * far / (far - d * (far - near))); }
+      void main() {
+        vec4 c = texture2D(tColor, vUv);
+        float d = texture2D(tDepth, vUv).x;
+        if (d >= 1.0) { gl_FragColor = vec4(background, 1.0); return; }
+        float here = logDepth(d), sum = 0.0;
+        for (int i = 0; i < 8; i++) {
+          float a = float(i) * 0.78539816;   // eight neighbours on a circle
+          float nd = texture2D(tDepth, vUv + radius * texel * vec2(cos(a), sin(a))).x;
+          // A neighbour in the background counts as far behind: no shade from it.
+          if (nd < 1.0) sum += max(0.0, here - logDepth(nd));
+        }
+        gl_FragColor = vec4(c.rgb * exp(-300.0 * strength * sum / 8.0), c.a);
+      }`,
+  }),
+};
+edl.scene.add(new THREE.Mesh(new THREE.PlaneGeometry(2, 2), edl.material));
+
 function render() {
+  if (!edl.enabled || !edl.target) {
+    renderer.setRenderTarget(null);
+    renderer.render(scene, camera);
+    return;
+  }
+  renderer.setRenderTarget(edl.target);
   renderer.render(scene, camera);
+  renderer.setRenderTarget(null);
+  const u = edl.material.uniforms;
+  u.near.value = camera.near;
+  u.far.value = camera.far;
+  renderer.render(edl.scene, edl.camera);
+}
+
+// The eye-dome target at the drawing buffer's size (colour as drawn, and the depth).
+function resizeEdlTarget() {
+  const size = renderer.getDrawingBufferSize(new THREE.Vector2());
+  if (edl.target && edl.target.width === size.x && edl.target.height === size.y) return;
+  edl.target?.dispose();
+  edl.target = new THREE.WebGLRenderTarget(size.x, size.y, {
+    minFilter: THREE.NearestFilter, magFilter: THREE.NearestFilter, depthBuffer: true,
+    depthTexture: new THREE.DepthTexture(size.x, size.y, THREE.UnsignedIntType),
+  });
+  const u = edl.material.uniforms;
+  u.tColor.value = edl.target.texture;
+  u.tDepth.value = edl.target.depthTexture;
+  u.texel.value.set(1 / size.x, 1 / size.y);
 }
 
 function resize() {
@@ -97,9 +180,13 @@ function resize() {
   camera.updateProjectionMatrix();
   const fov = THREE.MathUtils.degToRad(camera.fov);
   material.uniforms.pixelScale.value = renderer.getDrawingBufferSize(new THREE.Vector2()).y / (2 * Math.tan(fov / 2));
+  resizeEdlTarget();
   render();
 }
 window.addEventListener('resize', resize);
+
+$('edl').checked = edl.enabled;
+$('edl').addEventListener('change', (e) => { edl.enabled = e.target.checked; render(); });
 
 function sizeFactor() {
   return 2 ** Number($('size').value);
@@ -156,13 +243,21 @@ function frame(geometry) {
   render();
 }
 
-// Counts pixels that are not background (in the same task as render, as the recipe advises).
-function countLitPixels() {
+// The drawing buffer's RGBA bytes, just drawn (in the same task as render, as the recipe advises).
+function readPixels() {
   render();
   const gl = renderer.getContext();
+  const px = new Uint8Array(gl.drawingBufferWidth * gl.drawingBufferHeight * 4);
+  gl.readPixels(0, 0, gl.drawingBufferWidth, gl.drawingBufferHeight, gl.RGBA, gl.UNSIGNED_BYTE, px);
+  return px;
+}
+window.__ptzPixels = readPixels;
+
+// Counts pixels that are not background.
+function countLitPixels() {
+  const gl = renderer.getContext();
   const w = gl.drawingBufferWidth, h = gl.drawingBufferHeight;
-  const px = new Uint8Array(w * h * 4);
-  gl.readPixels(0, 0, w, h, gl.RGBA, gl.UNSIGNED_BYTE, px);
+  const px = readPixels();
   const hex = BACKGROUND.getHex();   // sRGB, as stored in the drawing buffer
   const br = hex >> 16, bg = (hex >> 8) & 255, bb = hex & 255;
   let lit = 0;

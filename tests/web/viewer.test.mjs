@@ -70,6 +70,63 @@ test('viewer decodes the default model in a worker and draws it', { timeout: 600
   }
 });
 
+// Draws with the edge shading as the #edl box is (toggled first when `toggle`), and
+// returns the pixels' FNV-1a hash with, against the previous image kept in the page,
+// how many pixels got darker or lighter by over 30 (sum of RGB) and how many are lit.
+const EDL_PROBE = (toggle) => {
+  if (toggle) document.getElementById('edl').click();
+  const px = window.__ptzPixels();
+  const prev = window.__edlPrev;
+  window.__edlPrev = px;
+  let hash = 0x811c9dc5, darker = 0, lighter = 0, lit = 0;
+  for (let i = 0; i < px.length; i += 4) {
+    hash = Math.imul(hash ^ (px[i] | px[i + 1] << 8 | px[i + 2] << 16), 16777619) >>> 0;
+    const sum = px[i] + px[i + 1] + px[i + 2];
+    if (Math.abs(px[i] - 16) + Math.abs(px[i + 1] - 20) + Math.abs(px[i + 2] - 24) > 24) lit++;
+    if (!prev) continue;
+    const before = prev[i] + prev[i + 1] + prev[i + 2];
+    if (sum < before - 30) darker++;
+    if (sum > before + 30) lighter++;
+  }
+  return { hash, darker, lighter, lit, checked: document.getElementById('edl').checked };
+};
+
+test('viewer: eye-dome lighting only darkens the splats, and the box and ?edl=0 turn it off', { timeout: 60000 }, async () => {
+  const page = await newPage(browser);
+  let off;
+  try {
+    await page.goto(`${base}web/index.html?test&src=../models/out/igea.ptz`);
+    assert.equal(await settle(page), 'done', JSON.stringify(await page.evaluate(() => window.__ptz)));
+    const on = await page.evaluate(EDL_PROBE, false);
+    assert.equal(on.checked, true, 'edge shading is on by default');
+    off = await page.evaluate(EDL_PROBE, true);
+    assert.equal(off.checked, false);
+    assert.notEqual(off.hash, on.hash, 'turning the shading off changed nothing');
+    // Against the plain splats, the shaded image is darker in places and lighter nowhere:
+    // the background and every splat's colour are kept, only multiplied by the shade.
+    assert.equal(off.darker, 0, `${off.darker} pixels are darker without the shading`);
+    assert.ok(off.lighter > 0.03 * off.lit, `only ${off.lighter} of ${off.lit} lit pixels were darkened by the shading`);
+    assert.ok(Math.abs(on.lit - off.lit) < 0.05 * off.lit, `lit pixels ${off.lit} plain, ${on.lit} shaded: the shading moved the outline`);
+    const again = await page.evaluate(EDL_PROBE, true);
+    assert.equal(again.hash, on.hash, 'turned on again, the shading draws the same image');
+    await page.screenshot({ path: path.join(ARTIFACTS, 'viewer-edl-igea.png') });
+    assert.deepEqual(page.problems, []);
+  } finally {
+    await page.close();
+  }
+  const plain = await newPage(browser);
+  try {
+    await plain.goto(`${base}web/index.html?test&edl=0&src=../models/out/igea.ptz`);
+    assert.equal(await settle(plain), 'done');
+    const r = await plain.evaluate(EDL_PROBE, false);
+    assert.equal(r.checked, false, '?edl=0 leaves the box unticked');
+    assert.equal(r.hash, off.hash, '?edl=0 draws the same image as the box turned off');
+    assert.deepEqual(plain.problems, []);
+  } finally {
+    await plain.close();
+  }
+});
+
 test('viewer loads every model with the right point count', { timeout: 180000 }, async () => {
   const page = await newPage(browser);
   try {
