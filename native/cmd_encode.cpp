@@ -84,19 +84,32 @@ std::string summary(const Job& j) {
   return buf;
 }
 
+// The spanning trees the chunks kept (EncodeStats::trees): "rate", or "paper 3, rate 1".
+std::string trees_kept(const EncodeStats& s) {
+  static const char* const kNames[] = {"paper", "paper+base", "lateral-2", "lateral-3.5", "rate"};
+  std::string out;
+  for (size_t i = 0; i < s.trees.size(); ++i) {
+    if (!s.trees[i]) continue;
+    if (!out.empty()) out += ", ";
+    out += kNames[i];
+    if (s.chunks > 1) out += " " + std::to_string(s.trees[i]);
+  }
+  return out;
+}
+
 std::string details(const Job& j) {
   const EncodeStats& s = j.stats;
   const double n = double(s.points);
-  char buf[512];
+  char buf[640];
   std::snprintf(buf, sizeof buf,
                 "  unique %llu, chunks %u, parts %llu, L %.1f, predictors B %.1f%% L %.1f%% R %.1f%% F %.1f%%, correction %.2f,"
-                " tree %.2f + geometry %.2f + duplicates %.2f bpp, axial %s, radial %s;"
+                " tree %.2f + geometry %.2f + duplicates %.2f bpp, axial %s, radial %s, spanning tree %s;"
                 " seconds: quantise %.3f, graph %.3f, forest %.3f, streams %.3f",
                 (unsigned long long)s.unique_points, s.chunks, (unsigned long long)s.parts, s.max_L,
                 100.0 * s.predictors[0] / n, 100.0 * s.predictors[1] / n, 100.0 * s.predictors[2] / n,
                 100.0 * s.predictors[3] / n, s.mean_correction, 8.0 * s.tree_bytes / n, 8.0 * s.geometry_bytes / n,
                 8.0 * s.duplicate_bytes / n, s.axial_bytes ? human_bytes(s.axial_bytes).c_str() : "-",
-                s.radial_bytes ? human_bytes(s.radial_bytes).c_str() : "-", s.quantize_seconds, s.graph_seconds,
+                s.radial_bytes ? human_bytes(s.radial_bytes).c_str() : "-", trees_kept(s).c_str(), s.quantize_seconds, s.graph_seconds,
                 s.forest_seconds, s.streams_seconds);
   return buf;
 }
@@ -118,6 +131,7 @@ void json_job(Json& js, const Job& j) {
     js.field("bpp", 8.0 * s.total_bytes / double(s.points));
     js.field("coder", coder_name(s.coder));
     js.field("L", s.max_L);
+    js.field("spanning_tree", trees_kept(s));
     js.field("seconds", j.seconds);
     js.field("quantize_seconds", s.quantize_seconds);
     js.field("graph_seconds", s.graph_seconds);

@@ -142,6 +142,31 @@ TEST_CASE("effort 2: tries more spanning trees, never a larger file, same points
   CHECK(out.empty());
 }
 
+TEST_CASE("effort 2: the estimated-rate tree is kept for a depth image, the paper's for a smooth sheet", "[roundtrip]") {
+  struct Expect { const char* name; Points points; size_t tree; };
+  for (const Expect& e : {Expect{"depth image", depth_image(160, 120), 4}, Expect{"curved sheet", wavy_grid(80, 70), 0}}) {
+    INFO(e.name);
+    std::vector<double> xyz(e.points.begin(), e.points.end());
+    ptz::EncodeOptions opt;
+    std::vector<uint8_t> one, two;
+    ptz::EncodeStats s1, s2;
+    REQUIRE(ptz::encode(xyz.data(), xyz.size() / 3, opt, one, &s1).ok());
+    opt.effort = 2;
+    REQUIRE(ptz::encode(xyz.data(), xyz.size() / 3, opt, two, &s2).ok());
+    INFO("effort 1 " << one.size() << " B, effort 2 " << two.size() << " B");
+    CHECK(s1.trees == (std::array<uint32_t, 5>{1, 0, 0, 0, 0}));
+    std::array<uint32_t, 5> want{};
+    want[e.tree] = 1;
+    CHECK(s2.trees == want);
+    if (e.tree != 0) CHECK(two.size() < one.size());
+    ptz::Cloud a, b;
+    REQUIRE(ptz::decode(one.data(), one.size(), a).ok());
+    REQUIRE(ptz::decode(two.data(), two.size(), b).ok());
+    CHECK(decoded_grid(b) == expected_grid(e.points, b.header));
+    CHECK(decoded_grid(a) == decoded_grid(b));
+  }
+}
+
 TEST_CASE("lossless re-encoding: decode, encode again and decode give the same points", "[roundtrip]") {
   Points p = concat(wavy_grid(50, 50), random_noise(200));
   std::vector<uint8_t> first = encode_or_fail(p, ptz::Coder::automatic);

@@ -60,6 +60,23 @@ inline Points random_noise(int n, unsigned seed = 6) {
   return p;
 }
 
+// A depth camera's frame: the rays through a w x h pixel grid meet a sloping floor
+// and a box standing on it, and each depth is rounded to a whole disparity step, so
+// the points lie on layers that grow apart with the square of the depth (a Kinect's
+// frame is like this).
+inline Points depth_image(int w, int h) {
+  Points p;
+  for (int i = 0; i < w; ++i)
+    for (int j = 0; j < h; ++j) {
+      const double x = (i - w / 2.0) / w, y = (j - h / 2.0) / w;  // the ray (x, y, 1)
+      const bool box = std::fabs(x + 0.1) < 0.15 && y > -0.05 && y < 0.2;
+      const double depth = box ? 1.6 + 0.5 * x : 2.0 + 3.0 * y;
+      const double z = 600.0 / std::round(600.0 / depth);  // disparity 600 / depth, rounded
+      p.insert(p.end(), {x * z, y * z, z});
+    }
+  return p;
+}
+
 inline Points translated(Points p, double dx) {
   for (size_t i = 0; i < p.size(); i += 3) p[i] += dx;
   return p;

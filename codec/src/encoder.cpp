@@ -356,7 +356,8 @@ std::vector<Candidate> write_candidates(const UniquePoints& u, const Plan& plan,
 // The tree costs tried at each effort level.  Effort 1 is the paper's cost with the
 // lateral credit; effort 2 adds the variants that won on some shared model (a
 // search over lateral penalties 2, 3.5, 5 and base factors 0, 0.5, 1 kept the four
-// whose per-model minimum was smallest in sum).
+// whose per-model minimum was smallest in sum), and the estimated-rate cost, which
+// wins on depth images and rough scans where those four lose.
 std::vector<TreeCost> tree_costs(int effort, int bits) {
   const double scale = std::ldexp(1.0, bits - 12);
   std::vector<TreeCost> costs{{kLateralPenalty12 * scale, 0.0}};
@@ -364,6 +365,7 @@ std::vector<TreeCost> tree_costs(int effort, int bits) {
     costs.push_back({kLateralPenalty12 * scale, 0.5});
     costs.push_back({2.0 * scale, 0.0});
     costs.push_back({3.5 * scale, 0.0});
+    costs.push_back({0.0, 0.0, true});  // the estimated-rate cost (spanning_tree.cpp)
   }
   return costs;
 }
@@ -387,6 +389,7 @@ struct ChunkCode {
   Candidate kept;
   ChunkEntry entry;
   size_t axial = 0, radial = 0;
+  size_t tree = 0;  // the index of the kept tree's cost in tree_costs()
 };
 
 // Steps 2 to 6 for one chunk's unique points.  `st` receives its parts, L and
@@ -425,6 +428,7 @@ void encode_chunk(const UniquePoints& u, const EncodeOptions& opt, int bits, con
       kept = std::move(candidates[b]);
       out.axial = axial;
       out.radial = radial;
+      out.tree = t;
     }
   }
   ChunkEntry& e = out.entry;
@@ -564,6 +568,7 @@ Status encode_cloud(const double* xyz, size_t count, const EncodeOptions& opt, s
     st.geometry_bytes += c.entry.geometry_bytes;
     st.duplicate_bytes += c.entry.duplicate_bytes;
     for (int p = 0; p < 4; ++p) st.predictors[p] += c.kept.predictors[p];
+    ++st.trees[c.tree];
     length_sum += c.kept.length_sum;
     for (auto& stream : c.kept.streams) streams.push_back(std::move(stream));
   }

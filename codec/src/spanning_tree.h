@@ -33,10 +33,16 @@ struct SpanningForest {
 //  base_factor:     0, or also credit the base predictor, whose miss is the edge
 //                   itself, at base_factor * |d_v| (a walk along a depth image often
 //                   steps back to its parent's neighbourhood).
+//  rate:            price an edge instead by the bits its cheapest predictor's
+//                   correction would take, estimated, times |d_v|^2 (the other two
+//                   fields are then unused; see EdgeCost in spanning_tree.cpp).  It
+//                   makes trees of short steps that depth images and rough surfaces
+//                   code in fewer bits (effort 2 tries it).
 constexpr double kLateralPenalty12 = 5.0;
 struct TreeCost {
   double lateral_penalty = kLateralPenalty12;
   double base_factor = 0.0;
+  bool rate = false;
 };
 SpanningForest build_spanning_forest(const std::vector<Vec3i>& points, const EdgeGraph& graph, const TreeCost& cost);
 

@@ -81,6 +81,11 @@ struct EncodeStats {
   ContextSet contexts = ContextSet::simple;
   size_t tree_bytes = 0, geometry_bytes = 0, duplicate_bytes = 0, total_bytes = 0;
   size_t axial_bytes = 0, radial_bytes = 0;  // file size with each coder (0 = not tried)
+  // How many chunks kept the spanning tree of each edge cost, by its place in effort
+  // 2's list: 0 the paper's cost with the lateral credit (effort 1's only cost), 1
+  // that with a base credit, 2 and 3 lateral penalties of 2 and 3.5 steps, 4 the
+  // estimated rate.
+  std::array<uint32_t, 5> trees{};
   // Wall time of each stage, seconds: quantising and merging duplicates, the
   // neighbour graph, the spanning forest(s) with their edges, normals and child
   // lists, and the candidate encodings (all trees, for effort 2).  With several
