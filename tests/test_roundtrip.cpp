@@ -142,9 +142,11 @@ TEST_CASE("effort 2: tries more spanning trees, never a larger file, same points
   CHECK(out.empty());
 }
 
-TEST_CASE("effort 2: the estimated-rate tree is kept for a depth image, the paper's for a smooth sheet", "[roundtrip]") {
-  struct Expect { const char* name; Points points; size_t tree; };
-  for (const Expect& e : {Expect{"depth image", depth_image(160, 120), 4}, Expect{"curved sheet", wavy_grid(80, 70), 0}}) {
+// The rate tree wins by about 13% on the depth image and loses by about 4% on the
+// sheet (where the paper's cost and two of its variants tie).
+TEST_CASE("effort 2: the estimated-rate tree is kept for a depth image, not for a smooth sheet", "[roundtrip]") {
+  struct Expect { const char* name; Points points; bool rate; };
+  for (const Expect& e : {Expect{"depth image", depth_image(160, 120), true}, Expect{"curved sheet", wavy_grid(160, 140), false}}) {
     INFO(e.name);
     std::vector<double> xyz(e.points.begin(), e.points.end());
     ptz::EncodeOptions opt;
@@ -154,11 +156,11 @@ TEST_CASE("effort 2: the estimated-rate tree is kept for a depth image, the pape
     opt.effort = 2;
     REQUIRE(ptz::encode(xyz.data(), xyz.size() / 3, opt, two, &s2).ok());
     INFO("effort 1 " << one.size() << " B, effort 2 " << two.size() << " B");
-    CHECK(s1.trees == (std::array<uint32_t, 5>{1, 0, 0, 0, 0}));
-    std::array<uint32_t, 5> want{};
-    want[e.tree] = 1;
-    CHECK(s2.trees == want);
-    if (e.tree != 0) CHECK(two.size() < one.size());
+    CHECK(s1.trees == (std::array<uint32_t, 5>{1, 0, 0, 0, 0}));  // effort 1: the paper's tree only
+    CHECK(s2.trees[0] + s2.trees[1] + s2.trees[2] + s2.trees[3] + s2.trees[4] == 1);
+    CHECK(s2.trees[4] == (e.rate ? 1u : 0u));
+    if (e.rate) CHECK(two.size() < one.size());
+    else CHECK(two.size() <= one.size());
     ptz::Cloud a, b;
     REQUIRE(ptz::decode(one.data(), one.size(), a).ok());
     REQUIRE(ptz::decode(two.data(), two.size(), b).ok());
