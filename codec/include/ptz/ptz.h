@@ -50,8 +50,8 @@ struct EncodeOptions {
   uint64_t max_memory = 0;
   // Threads the encoder may use for its candidate encodings (1: none started).
   int threads = 1;
-  // 1: one spanning tree.  2: four tree costs, the smallest file kept (about 2.5x the
-  // encoding time, 0-3% smaller; the decoder is unaffected).
+  // 1: one spanning tree.  2: five tree costs, the smallest file kept (about 3x the
+  // encoding time, 0-7% smaller; the decoder is unaffected).
   int effort = 1;
   // Most unique points per chunk (0: kDefaultChunkPoints).  A larger cloud is cut
   // into slabs across its longest axis, each an independent chunk, which the
