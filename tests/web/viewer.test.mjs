@@ -92,10 +92,11 @@ const EDL_PROBE = (toggle) => {
 };
 
 test('viewer: eye-dome lighting only darkens the splats, and the box and ?edl=0 turn it off', { timeout: 60000 }, async () => {
+  const src = `../models/out/${model(DEFAULT_MODEL).file}`;   // a demo model: present without ../shared too
   const page = await newPage(browser);
   let off;
   try {
-    await page.goto(`${base}web/index.html?test&src=../models/out/igea.ptz`);
+    await page.goto(`${base}web/index.html?test&src=${src}`);
     assert.equal(await settle(page), 'done', JSON.stringify(await page.evaluate(() => window.__ptz)));
     const on = await page.evaluate(EDL_PROBE, false);
     assert.equal(on.checked, true, 'edge shading is on by default');
@@ -109,14 +110,14 @@ test('viewer: eye-dome lighting only darkens the splats, and the box and ?edl=0 
     assert.ok(Math.abs(on.lit - off.lit) < 0.05 * off.lit, `lit pixels ${off.lit} plain, ${on.lit} shaded: the shading moved the outline`);
     const again = await page.evaluate(EDL_PROBE, true);
     assert.equal(again.hash, on.hash, 'turned on again, the shading draws the same image');
-    await page.screenshot({ path: path.join(ARTIFACTS, 'viewer-edl-igea.png') });
+    await page.screenshot({ path: path.join(ARTIFACTS, `viewer-edl-${DEFAULT_MODEL}.png`) });
     assert.deepEqual(page.problems, []);
   } finally {
     await page.close();
   }
   const plain = await newPage(browser);
   try {
-    await plain.goto(`${base}web/index.html?test&edl=0&src=../models/out/igea.ptz`);
+    await plain.goto(`${base}web/index.html?test&edl=0&src=${src}`);
     assert.equal(await settle(plain), 'done');
     const r = await plain.evaluate(EDL_PROBE, false);
     assert.equal(r.checked, false, '?edl=0 leaves the box unticked');
