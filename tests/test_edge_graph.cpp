@@ -7,37 +7,26 @@
 #include <random>
 
 #include "edge_graph.h"
+#include "grid_points.h"
 
 using namespace ptz;
+using ptz_test::grid_sheet;
+using ptz_test::sorted_unique;
 
 namespace {
-
-// A wavy sheet on the integer grid, big enough to be split between threads (the
-// cell search splits above 4096 cells per thread, the row sort above 65536
-// points); its regular spacing makes many neighbours tie.
-std::vector<Vec3i> sheet(int nx, int ny) {
-  std::vector<Vec3i> p;
-  for (int i = 0; i < nx; ++i)
-    for (int j = 0; j < ny; ++j) p.push_back({3 * i + 5, 3 * j + 5, int(40 + 20 * std::sin(i * 0.05) * std::cos(j * 0.07))});
-  return p;
-}
 
 std::vector<Vec3i> scattered(int n) {
   std::mt19937 rng(11);
   std::uniform_int_distribution<int> d(0, 4000);
   std::vector<Vec3i> p;
   for (int i = 0; i < n; ++i) p.push_back({d(rng), d(rng), d(rng) / 8});
-  std::sort(p.begin(), p.end(), [](const Vec3i& a, const Vec3i& b) {
-    return a.x != b.x ? a.x < b.x : a.y != b.y ? a.y < b.y : a.z < b.z;
-  });
-  p.erase(std::unique(p.begin(), p.end()), p.end());
-  return p;
+  return sorted_unique(std::move(p));
 }
 
 // A dense patch with a few points far from it and from each other: their nearest
 // lie beyond every block of cells the search widens to, so the k-d tree answers.
 std::vector<Vec3i> patch_and_outliers() {
-  std::vector<Vec3i> p = sheet(120, 110);
+  std::vector<Vec3i> p = grid_sheet(120, 110);
   for (int i = 0; i < 12; ++i) p.push_back({100000 + 40000 * i, 300000 - 17000 * i, 5 + 90000 * (i % 3)});
   return p;
 }
@@ -45,7 +34,9 @@ std::vector<Vec3i> patch_and_outliers() {
 }  // namespace
 
 TEST_CASE("edge graph: the same on one thread and on several", "[graph]") {
-  for (const std::vector<Vec3i>& pts : {sheet(300, 240), scattered(80000), patch_and_outliers()}) {
+  // The sheet is big enough to be split between threads (the cell search splits above
+  // 4096 cells per thread, the row sort above 65536 points).
+  for (const std::vector<Vec3i>& pts : {grid_sheet(300, 240), scattered(80000), patch_and_outliers()}) {
     const EdgeGraph one = build_edge_graph(pts, kNeighbours, 1);
     REQUIRE(one.adjacency.size() > pts.size());  // a real graph, not an empty one
     bool every_point_has_an_edge = true;

@@ -7,19 +7,15 @@
 #include <cmath>
 
 #include "edge_graph.h"
+#include "grid_points.h"
 #include "normals.h"
 #include "spanning_tree.h"
 
 using namespace ptz;
+using ptz_test::grid_sheet;
+using ptz_test::sorted_unique;
 
 namespace {
-
-std::vector<Vec3i> sheet(int nx, int ny) {
-  std::vector<Vec3i> p;
-  for (int i = 0; i < nx; ++i)
-    for (int j = 0; j < ny; ++j) p.push_back({3 * i + 5, 3 * j + 5, int(40 + 20 * std::sin(i * 0.05) * std::cos(j * 0.07))});
-  return p;
-}
 
 // Two layers of a depth image (points on whole depth steps) and a patch far away: a
 // forest of two parts.
@@ -29,10 +25,7 @@ std::vector<Vec3i> layers_and_patch() {
     for (int j = 0; j < 50; ++j) p.push_back({2 * i, 2 * j, i < 30 ? 100 : 106});
   for (int i = 0; i < 10; ++i)
     for (int j = 0; j < 10; ++j) p.push_back({5000 + i, 5000 + j, 9000});
-  std::sort(p.begin(), p.end(), [](const Vec3i& a, const Vec3i& b) {
-    return a.x != b.x ? a.x < b.x : a.y != b.y ? a.y < b.y : a.z < b.z;
-  });
-  return p;
+  return sorted_unique(std::move(p));
 }
 
 bool adjacent(const EdgeGraph& g, uint32_t u, uint32_t v) {
@@ -44,7 +37,7 @@ bool adjacent(const EdgeGraph& g, uint32_t u, uint32_t v) {
 
 TEST_CASE("spanning tree: every edge cost spans each part with the graph's edges, parents first", "[tree]") {
   const std::vector<TreeCost> costs{{5.0, 0.0}, {5.0, 0.5}, {2.0, 0.0}, {0.0, 0.0, true}};
-  for (const std::vector<Vec3i>& pts : {sheet(70, 60), layers_and_patch()}) {
+  for (const std::vector<Vec3i>& pts : {grid_sheet(70, 60), layers_and_patch()}) {
     const EdgeGraph g = build_edge_graph(pts, 8, 1);
     for (size_t c = 0; c < costs.size(); ++c) {
       INFO("cost " << c << ", " << pts.size() << " points, " << g.part_root.size() << " parts");
@@ -80,7 +73,7 @@ TEST_CASE("spanning tree: every edge cost spans each part with the graph's edges
 TEST_CASE("spanning tree: the estimated-rate cost takes shorter steps than the paper's", "[tree]") {
   // Its cost grows with the square of the edge's length, the paper's with the length:
   // on a curved sheet sampled on a grid, the rate tree's edges are shorter.
-  const std::vector<Vec3i> pts = sheet(70, 60);
+  const std::vector<Vec3i> pts = grid_sheet(70, 60);
   const EdgeGraph g = build_edge_graph(pts, 8, 1);
   auto squared_lengths = [&](const TreeCost& cost) {
     const SpanningForest f = build_spanning_forest(pts, g, cost);

@@ -72,22 +72,22 @@ test('viewer decodes the default model in a worker and draws it', { timeout: 600
 
 // Draws with the edge shading as the #edl box is (toggled first when `toggle`), and
 // returns the pixels' FNV-1a hash with, against the previous image kept in the page,
-// how many pixels got darker or lighter by over 30 (sum of RGB) and how many are lit.
+// how many pixels got darker or lighter by over 30 (sum of RGB), and the viewer's own
+// count of lit (non-background) pixels.
 const EDL_PROBE = (toggle) => {
   if (toggle) document.getElementById('edl').click();
   const px = window.__ptzPixels();
   const prev = window.__edlPrev;
   window.__edlPrev = px;
-  let hash = 0x811c9dc5, darker = 0, lighter = 0, lit = 0;
+  let hash = 0x811c9dc5, darker = 0, lighter = 0;
   for (let i = 0; i < px.length; i += 4) {
     hash = Math.imul(hash ^ (px[i] | px[i + 1] << 8 | px[i + 2] << 16), 16777619) >>> 0;
-    const sum = px[i] + px[i + 1] + px[i + 2];
-    if (Math.abs(px[i] - 16) + Math.abs(px[i + 1] - 20) + Math.abs(px[i + 2] - 24) > 24) lit++;
     if (!prev) continue;
-    const before = prev[i] + prev[i + 1] + prev[i + 2];
+    const sum = px[i] + px[i + 1] + px[i + 2], before = prev[i] + prev[i + 1] + prev[i + 2];
     if (sum < before - 30) darker++;
     if (sum > before + 30) lighter++;
   }
+  const lit = window.__ptzLitPixels().litPixels;
   return { hash, darker, lighter, lit, checked: document.getElementById('edl').checked };
 };
 
