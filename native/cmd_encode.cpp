@@ -86,12 +86,11 @@ std::string summary(const Job& j) {
 
 // The spanning trees the chunks kept (EncodeStats::trees): "rate", or "paper 3, rate 1".
 std::string trees_kept(const EncodeStats& s) {
-  static const char* const kNames[] = {"paper", "paper+base", "lateral-2", "lateral-3.5", "rate"};
   std::string out;
   for (size_t i = 0; i < s.trees.size(); ++i) {
     if (!s.trees[i]) continue;
     if (!out.empty()) out += ", ";
-    out += kNames[i];
+    out += tree_cost_name(i);
     if (s.chunks > 1) out += " " + std::to_string(s.trees[i]);
   }
   return out;

@@ -4,6 +4,8 @@
 #include <dirent.h>
 
 #include <chrono>
+#include <set>
+#include <string>
 
 #include "io/io.h"
 #include "test_util.h"
@@ -142,6 +144,17 @@ TEST_CASE("effort 2: tries more spanning trees, never a larger file, same points
   CHECK(out.empty());
 }
 
+TEST_CASE("tree cost names: one per cost, distinct, none past the last", "[roundtrip]") {
+  std::set<std::string> names;
+  for (size_t i = 0; i < ptz::kTreeCosts; ++i) {
+    REQUIRE(ptz::tree_cost_name(i) != nullptr);
+    names.insert(ptz::tree_cost_name(i));
+  }
+  CHECK(names.size() == ptz::kTreeCosts);
+  CHECK(std::string(ptz::tree_cost_name(0)) == "paper");  // effort 1's only cost
+  CHECK(ptz::tree_cost_name(ptz::kTreeCosts) == nullptr);
+}
+
 // The rate tree wins by about 13% on the depth image and loses by about 4% on the
 // sheet (where the paper's cost and two of its variants tie).
 TEST_CASE("effort 2: the estimated-rate tree is kept for a depth image, not for a smooth sheet", "[roundtrip]") {
@@ -156,9 +169,10 @@ TEST_CASE("effort 2: the estimated-rate tree is kept for a depth image, not for 
     opt.effort = 2;
     REQUIRE(ptz::encode(xyz.data(), xyz.size() / 3, opt, two, &s2).ok());
     INFO("effort 1 " << one.size() << " B, effort 2 " << two.size() << " B");
-    CHECK(s1.trees == (std::array<uint32_t, 5>{1, 0, 0, 0, 0}));  // effort 1: the paper's tree only
+    CHECK(s1.trees == (std::array<uint32_t, ptz::kTreeCosts>{1, 0, 0, 0, 0}));  // effort 1: the paper's tree only
     CHECK(s2.trees[0] + s2.trees[1] + s2.trees[2] + s2.trees[3] + s2.trees[4] == 1);
     CHECK(s2.trees[4] == (e.rate ? 1u : 0u));
+    CHECK(std::string(ptz::tree_cost_name(4)) == "rate");
     if (e.rate) CHECK(two.size() < one.size());
     else CHECK(two.size() <= one.size());
     ptz::Cloud a, b;

@@ -353,19 +353,32 @@ std::vector<Candidate> write_candidates(const UniquePoints& u, const Plan& plan,
   return out;
 }
 
-// The tree costs tried at each effort level.  Effort 1 is the paper's cost with the
+// The tree costs tried at each effort level, each with its name (at 12 bits; the
+// lateral penalty scales with the grid).  Effort 1 is the paper's cost with the
 // lateral credit; effort 2 adds the variants that won on some shared model (a
 // search over lateral penalties 2, 3.5, 5 and base factors 0, 0.5, 1 kept the four
 // whose per-model minimum was smallest in sum), and the estimated-rate cost, which
-// wins on depth images and rough scans where those four lose.
+// wins on depth images and rough scans where those four lose.  This order is that
+// of EncodeStats::trees and tree_cost_name().
+struct NamedTreeCost {
+  const char* name;
+  TreeCost cost;
+};
+const NamedTreeCost kTreeCostList[kTreeCosts] = {
+    {"paper", {kLateralPenalty12, 0.0}},
+    {"paper+base", {kLateralPenalty12, 0.5}},
+    {"lateral-2", {2.0, 0.0}},
+    {"lateral-3.5", {3.5, 0.0}},
+    {"rate", {0.0, 0.0, true}},  // the estimated-rate cost (spanning_tree.cpp)
+};
+
 std::vector<TreeCost> tree_costs(int effort, int bits) {
   const double scale = std::ldexp(1.0, bits - 12);
-  std::vector<TreeCost> costs{{kLateralPenalty12 * scale, 0.0}};
-  if (effort >= 2) {
-    costs.push_back({kLateralPenalty12 * scale, 0.5});
-    costs.push_back({2.0 * scale, 0.0});
-    costs.push_back({3.5 * scale, 0.0});
-    costs.push_back({0.0, 0.0, true});  // the estimated-rate cost (spanning_tree.cpp)
+  std::vector<TreeCost> costs;
+  for (size_t i = 0; i < (effort >= 2 ? kTreeCosts : 1); ++i) {
+    TreeCost c = kTreeCostList[i].cost;
+    c.lateral_penalty *= scale;
+    costs.push_back(c);
   }
   return costs;
 }
@@ -480,6 +493,8 @@ std::vector<UniquePoints> split_into_slabs(const UniquePoints& u, size_t count, 
 }
 
 }  // namespace
+
+const char* tree_cost_name(size_t i) { return i < kTreeCosts ? kTreeCostList[i].name : nullptr; }
 
 Status encode_cloud(const double* xyz, size_t count, const EncodeOptions& opt, std::vector<uint8_t>& out,
                     EncodeStats* stats_out) {

@@ -69,6 +69,11 @@ constexpr uint64_t kDefaultChunkPoints = uint64_t(1) << 20;
 constexpr uint64_t kEncoderBytesPerPoint = 320;
 
 // What the encoder measured; all sizes in bytes of the final file.
+// The spanning-tree edge costs effort 2 tries, in the order of EncodeStats::trees.
+constexpr size_t kTreeCosts = 5;
+// The short name of the i-th ("paper", ..., "rate"), or nullptr past the last.
+const char* tree_cost_name(size_t i);
+
 struct EncodeStats {
   uint64_t points = 0;          // input points
   uint64_t unique_points = 0;   // after quantisation and merging duplicates
@@ -82,10 +87,10 @@ struct EncodeStats {
   size_t tree_bytes = 0, geometry_bytes = 0, duplicate_bytes = 0, total_bytes = 0;
   size_t axial_bytes = 0, radial_bytes = 0;  // file size with each coder (0 = not tried)
   // How many chunks kept the spanning tree of each edge cost, by its place in effort
-  // 2's list: 0 the paper's cost with the lateral credit (effort 1's only cost), 1
-  // that with a base credit, 2 and 3 lateral penalties of 2 and 3.5 steps, 4 the
-  // estimated rate.
-  std::array<uint32_t, 5> trees{};
+  // 2's list, whose names tree_cost_name() gives: 0 the paper's cost with the
+  // lateral credit (effort 1's only cost), 1 that with a base credit, 2 and 3
+  // lateral penalties of 2 and 3.5 steps, 4 the estimated rate.
+  std::array<uint32_t, kTreeCosts> trees{};
   // Wall time of each stage, seconds: quantising and merging duplicates, the
   // neighbour graph, the spanning forest(s) with their edges, normals and child
   // lists, and the candidate encodings (all trees, for effort 2).  With several
