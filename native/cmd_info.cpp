@@ -41,8 +41,9 @@ void print_text(const std::string& path, const Info& i) {
   std::printf("%s\n", path.c_str());
   std::printf("  format       ptz version %d, %s coder, %s contexts\n", h.version, coder_name(h.coder),
               h.contexts == ContextSet::rich ? "rich" : "simple");
-  std::printf("  points       %llu (%llu unique, %llu trees, %u chunk%s)\n", (unsigned long long)h.points,
-              (unsigned long long)h.unique_points, (unsigned long long)h.parts, h.chunks, h.chunks == 1 ? "" : "s");
+  std::printf("  points       %llu (%llu unique, %llu tree%s, %u chunk%s)\n", (unsigned long long)h.points,
+              (unsigned long long)h.unique_points, (unsigned long long)h.parts, h.parts == 1 ? "" : "s", h.chunks,
+              h.chunks == 1 ? "" : "s");
   std::printf("  grid         %d bits, step %.9g, origin (%.9g, %.9g, %.9g)\n", h.bits, h.step, h.origin[0],
               h.origin[1], h.origin[2]);
   std::printf("  bounding box (%.9g, %.9g, %.9g) - (%.9g, %.9g, %.9g)\n", i.lo[0], i.lo[1], i.lo[2], i.hi[0],

@@ -98,7 +98,8 @@ TEST_CASE("cli: --chunk-points cuts a cloud into chunks that info reports and de
   REQUIRE(ptz("encode -q " + quote(in) + " -o " + quote(t.at("one.ptz"))).exit == 0);
   CHECK(ptz_stdout("info " + quote(t.at("c.ptz"))).find("4 chunks") != std::string::npos);
   CHECK(ptz_stdout("info --json " + quote(t.at("c.ptz"))).find("\"chunks\":4") != std::string::npos);
-  CHECK(ptz_stdout("info " + quote(t.at("one.ptz"))).find("1 chunk)") != std::string::npos);
+  CHECK(ptz_stdout("info " + quote(t.at("one.ptz"))).find("1 tree, 1 chunk)") != std::string::npos);  // singular
+  CHECK(ptz_stdout("info " + quote(t.at("c.ptz"))).find("4 trees, 4 chunks)") != std::string::npos);
   const std::string json = ptz_stdout("encode --json -f --chunk-points 500 " + quote(in) + " -o " + quote(t.at("c.ptz")));
   CHECK(json.find("\"chunks\":4") != std::string::npos);
   CHECK(json.find("\"spanning_tree\":\"paper 4\"") != std::string::npos);  // effort 1: the paper's tree in every chunk
