@@ -186,7 +186,7 @@ async function dracoEncode(ply, out, cl, tmp) {
 
 function ptzNativeDecode(file, n, tmpPly) {
   const r = run(PTZ, ['decode', file, '-f', '-o', tmpPly, '--runs', String(n)]);
-  const m = /: (\d+) points in ([\d.]+) ms/.exec(r.stderr);
+  const m = /: (\d+) points? in ([\d.]+) ms/.exec(r.stderr);
   if (!m) throw new Error(`ptz decode ${file}: no timing in "${r.stderr.trim()}"`);
   return { points: Number(m[1]), ms: Number(m[2]) };
 }

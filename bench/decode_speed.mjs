@@ -82,7 +82,7 @@ function nativeOnce(file, inProcess = 3) {
   const r = spawnSync(ptzBin(), ['decode', file, '-f', '--raw-grid', tmpPly, '--runs', String(inProcess)],
                       { encoding: 'utf8', maxBuffer: 1 << 20 });
   if (r.error) throw r.error;
-  const m = /: (\d+) points in ([\d.]+) ms/.exec(r.stderr);
+  const m = /: (\d+) points? in ([\d.]+) ms/.exec(r.stderr);
   if (r.status !== 0 || !m) throw new Error(`${rel(ptzBin())} decode ${rel(file)} failed (exit ${r.status}): ${r.stderr.trim()}`);
   return { points: Number(m[1]), ms: Number(m[2]) };
 }

@@ -69,8 +69,9 @@ void decode_one(const DecodeArgs& a, Job& job) {
     if (!write_file_atomic(job.output, ply, err)) { job.exit = kIoError; job.error = err; return; }
   }
   char buf[512];
-  std::snprintf(buf, sizeof buf, "%s: %zu points in %.1f ms (%.1f M points/s)%s%s", job.input.c_str(), cloud.size(),
-                ms, cloud.size() / ms / 1000.0, job.output.empty() ? "" : " -> ", job.output.c_str());
+  std::snprintf(buf, sizeof buf, "%s: %zu point%s in %.1f ms (%.1f M points/s)%s%s", job.input.c_str(), cloud.size(),
+                cloud.size() == 1 ? "" : "s", ms, cloud.size() / ms / 1000.0, job.output.empty() ? "" : " -> ",
+                job.output.c_str());
   job.line = buf;
 }
 

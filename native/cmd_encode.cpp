@@ -54,7 +54,8 @@ void encode_one(const EncodeArgs& a, uint64_t memory_limit, int candidate_thread
   }
   if (!ok) { job.exit = kBadInput; job.error = err; return; }
   if (points.dropped)
-    job.warning = job.input + ": dropped " + std::to_string(points.dropped) + " points with NaN or infinite coordinates";
+    job.warning = job.input + ": dropped " + std::to_string(points.dropped) + (points.dropped == 1 ? " point" : " points") +
+                  " with NaN or infinite coordinates";
   if (points.size() == 0) { job.exit = kBadInput; job.error = job.input + ": no valid points to encode"; return; }
   EncodeOptions opt;
   opt.bits = a.bits;
@@ -78,8 +79,9 @@ void encode_one(const EncodeArgs& a, uint64_t memory_limit, int candidate_thread
 std::string summary(const Job& j) {
   char buf[512];
   const EncodeStats& s = j.stats;
-  std::snprintf(buf, sizeof buf, "%s: %llu points -> %s, %.2f bpp (%s), step %.6g, %.2f s", j.input.c_str(),
-                (unsigned long long)s.points, human_bytes(s.total_bytes).c_str(), 8.0 * s.total_bytes / double(s.points),
+  std::snprintf(buf, sizeof buf, "%s: %llu point%s -> %s, %.2f bpp (%s), step %.6g, %.2f s", j.input.c_str(),
+                (unsigned long long)s.points, s.points == 1 ? "" : "s", human_bytes(s.total_bytes).c_str(),
+                8.0 * s.total_bytes / double(s.points),
                 coder_name(s.coder), j.step, j.seconds);
   return buf;
 }

@@ -171,6 +171,18 @@ TEST_CASE("cli: NaN and infinite points are dropped and counted in a warning", "
   CHECK(info.exit == 0);
 }
 
+TEST_CASE("cli: one point, one dropped point and one tree are said in the singular", "[cli]") {
+  TempDir t;
+  Run e = ptz("encode " + quote(t.file("one.xyz", "1 2 3\nnan 0 0\n")) + " -o " + quote(t.at("one.ptz")));
+  CHECK(e.exit == 0);
+  CHECK(e.err.find("dropped 1 point with NaN") != std::string::npos);
+  CHECK(e.err.find(": 1 point -> ") != std::string::npos);
+  Run d = ptz("decode " + quote(t.at("one.ptz")) + " -o " + quote(t.at("one.ply")));
+  CHECK(d.exit == 0);
+  CHECK(d.err.find(": 1 point in ") != std::string::npos);
+  CHECK(ptz_stdout("info " + quote(t.at("one.ptz"))).find("(1 unique, 1 tree, 1 chunk)") != std::string::npos);
+}
+
 TEST_CASE("cli: coordinates near the float limits still encode", "[cli]") {
   TempDir t;
   std::string in = t.file("f.xyz", "-3.4e38 0 0\n3.4e38 1 1\n0 0 0\n");
