@@ -83,9 +83,13 @@ bool measure(const std::string& path, const BenchArgs& a, Row& row, std::string&
     row.unique = st.unique_points;
     row.parts = st.parts;
     row.L = st.max_L;
-    row.correction = st.mean_correction;
-    for (int p = 0; p < 4; ++p) row.predictors[p] = 100.0 * st.predictors[p] / double(st.unique_points);
-    if (best.empty() || out.size() < best.size()) best = out;
+    // The predictors and mean correction are those of the smaller file (the one
+    // decoded below and printed as "ptz best"), not of whichever coder ran last.
+    if (best.empty() || out.size() < best.size()) {
+      best = out;
+      row.correction = st.mean_correction;
+      for (int p = 0; p < 4; ++p) row.predictors[p] = 100.0 * st.predictors[p] / double(st.unique_points);
+    }
   }
   std::vector<double> times;
   for (int r = 0; r < a.runs + 1; ++r) {
@@ -122,7 +126,8 @@ int run_bench(const BenchArgs& a) {
     rows.push_back(row);
     if (a.say.verbose) std::fprintf(stderr, "measured %s\n", path.c_str());
   }
-  std::printf("Bits per point at %d bits per coordinate (file size x 8 / points); paper = Merry et al. Tables 1-2.\n\n", a.bits);
+  std::printf("Bits per point at %d bits per coordinate (file size x 8 / points); paper = Merry et al. Tables 1-2;\n"
+              "B/L/R/F and corr (mean correction length) are those of the smaller of the two files.\n\n", a.bits);
   std::printf("| model | points | L | B/L/R/F %% | corr | axial tree+geom=total | radial tree+geom=total | ptz best | paper axial | paper radial | paper L | paper tree/geom | encode Mpt/s | decode Mpt/s |\n");
   std::printf("|---|---:|---:|---|---:|---|---|---:|---:|---:|---:|---|---:|---:|\n");
   for (const Row& r : rows) {

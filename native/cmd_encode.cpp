@@ -132,6 +132,10 @@ void json_job(Json& js, const Job& j) {
     js.field("bpp", 8.0 * s.total_bytes / double(s.points));
     js.field("coder", coder_name(s.coder));
     js.field("L", s.max_L);
+    js.field("correction", s.mean_correction);
+    double predictors[4];  // B, L, R, F: percent of the unique points
+    for (int p = 0; p < 4; ++p) predictors[p] = 100.0 * s.predictors[p] / double(s.unique_points);
+    js.array_field("predictors_percent", predictors);
     js.field("spanning_tree", trees_kept(s));
     js.field("seconds", j.seconds);
     js.field("quantize_seconds", s.quantize_seconds);

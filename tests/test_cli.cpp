@@ -8,6 +8,8 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <fstream>
 #include <string>
@@ -169,6 +171,45 @@ TEST_CASE("cli: NaN and infinite points are dropped and counted in a warning", "
   CHECK(r.err.find("dropped 2 points") != std::string::npos);
   Run info = ptz("info " + quote(t.at("n.ptz")));
   CHECK(info.exit == 0);
+}
+
+// The raw text of a field in the tool's one-line JSON ("key":value), or "".
+std::string json_raw(const std::string& json, const std::string& key) {
+  const std::string k = "\"" + key + "\":";
+  const size_t at = json.find(k);
+  if (at == std::string::npos) return "";
+  const size_t from = at + k.size();
+  const size_t to = json[from] == '[' ? json.find(']', from) + 1 : json.find_first_of(",}", from);
+  return json.substr(from, to - from);
+}
+
+// A rough sheet where the two coders choose their predictors differently (axial
+// wins; radial uses far more lateral predictions).
+std::string rough_sheet_xyz() {
+  std::string s;
+  uint32_t seed = 12345;
+  char line[64];
+  for (int i = 0; i < 60; ++i)
+    for (int j = 0; j < 60; ++j) {
+      seed = seed * 1103515245u + 12345u;
+      std::snprintf(line, sizeof line, "%d %d %.3f\n", i, j, 3 * std::sin(i / 7.0) + 0.7 * ((seed >> 8) / 16777216.0));
+      s += line;
+    }
+  return s;
+}
+
+TEST_CASE("cli: bench reports the predictors and correction of the file it keeps", "[cli]") {
+  TempDir t;
+  const std::string in = t.file("w.xyz", rough_sheet_xyz());
+  const std::string best = ptz_stdout("encode --json -q " + quote(in) + " -o " + quote(t.at("w.ptz")));
+  const std::string radial = ptz_stdout("encode --json -q --coder radial " + quote(in) + " -o " + quote(t.at("r.ptz")));
+  REQUIRE(json_raw(best, "coder") == "\"axial\"");
+  REQUIRE(json_raw(radial, "predictors_percent") != json_raw(best, "predictors_percent"));  // else the test shows nothing
+  REQUIRE(ptz("bench --runs 1 --json-out " + quote(t.at("b.json")) + " " + quote(in)).exit == 0);
+  const std::string bench = slurp(t.at("b.json"));
+  CHECK(json_raw(bench, "predictors_percent") == json_raw(best, "predictors_percent"));
+  CHECK(json_raw(bench, "correction") == json_raw(best, "correction"));
+  CHECK(json_raw(bench, "best_bpp") == json_raw(best, "bpp"));
 }
 
 TEST_CASE("cli: one point, one dropped point and one tree are said in the singular", "[cli]") {
