@@ -43,6 +43,29 @@ TEST_CASE("decoder: every truncation of a file is an error", "[hostile]") {
   }
 }
 
+// A file cut short after its chunk table is named as truncated, with both sizes;
+// one of full length with a changed byte is a checksum mismatch.
+TEST_CASE("decoder: a cut-off file says it is truncated, a changed one that it is corrupt", "[hostile]") {
+  std::vector<uint8_t> f = sample_file(ptz::Coder::axial);
+  const size_t table_end = 64 + 40;  // one chunk
+  REQUIRE(f.size() > table_end + 8);
+  for (size_t n : {table_end, table_end + 1, f.size() / 2, f.size() - 1}) {
+    INFO(n << " of " << f.size() << " bytes");
+    ptz::Cloud c;
+    ptz::Status s = ptz::decode(f.data(), n, c);
+    REQUIRE_FALSE(s.ok());
+    CHECK(s.message == "truncated .ptz file: " + std::to_string(n) + " of " + std::to_string(f.size()) +
+                           " bytes (cut short in download or copy?)");
+  }
+  std::vector<uint8_t> g = f;
+  g[g.size() / 2] ^= 0x10;
+  ptz::Cloud c;
+  CHECK(ptz::decode(g.data(), g.size(), c).message == "corrupt .ptz file (checksum mismatch)");
+  g = f;
+  g.push_back(0);  // longer than its table says: not a truncation
+  CHECK(ptz::decode(g.data(), g.size(), c).message == "corrupt .ptz file (checksum mismatch)");
+}
+
 TEST_CASE("decoder: a changed byte anywhere fails the checksum", "[hostile]") {
   std::vector<uint8_t> f = sample_file(ptz::Coder::radial);
   for (size_t i = 0; i < f.size(); ++i) {

@@ -9,8 +9,9 @@ export const CHROMIUM_ARGS = [
   '--disable-sync', '--host-resolver-rules=MAP * ~NOTFOUND , EXCLUDE 127.0.0.1',
 ];
 
-export function launch() {
-  return chromium.launch({ executablePath: CHROMIUM, args: CHROMIUM_ARGS, timeout: 30000 });
+/** Headless Chromium with the recipe's flags, and `extraArgs` after them. */
+export function launch(extraArgs = []) {
+  return chromium.launch({ executablePath: CHROMIUM, args: [...CHROMIUM_ARGS, ...extraArgs], timeout: 30000 });
 }
 
 /** A new page that records console errors, page errors and failed requests. */

@@ -32,18 +32,27 @@ class PTZLoader extends Loader {
     this.workerLimit = 4;
     this.workerPool = [];
     this.workerNextTaskID = 1;
+    this._generation = 0;   // dispose() counts up: work begun before it is refused
+    this._retiredWorkers = new Set();   // out of the pool, finishing their tasks
   }
 
-  /** Folder (URL) holding ptz_decoder.js and ptz_decoder.wasm. Resolved against the page. */
+  /**
+   * Folder (URL) holding ptz_decoder.js and ptz_decoder.wasm. Resolved against the page.
+   * Workers already started keep the decoder they loaded: they finish their tasks and
+   * stop, and new tasks go to workers that load both files from the new folder.
+   */
   setDecoderPath(path) {
-    this.decoderPath = new URL(path.endsWith('/') ? path : path + '/', globalThis.location?.href).href;
-    for (const worker of this.workerPool) worker.postMessage({ type: 'init', decoderPath: this.decoderPath });
+    const decoderPath = new URL(path.endsWith('/') ? path : path + '/', globalThis.location?.href).href;
+    if (decoderPath !== this.decoderPath) this._retireWorkers();
+    this.decoderPath = decoderPath;
     return this;
   }
 
-  /** URL of ptz.worker.js, if it is not served next to this module. */
+  /** URL of ptz.worker.js, if it is not served next to this module (running workers retire as above). */
   setWorkerURL(url) {
-    this.workerURL = new URL(url, globalThis.location?.href).href;
+    const workerURL = new URL(url, globalThis.location?.href).href;
+    if (workerURL !== this.workerURL) this._retireWorkers();
+    this.workerURL = workerURL;
     return this;
   }
 
@@ -58,11 +67,19 @@ class PTZLoader extends Loader {
     loader.setResponseType('arraybuffer');
     loader.setRequestHeader(this.requestHeader);
     loader.setWithCredentials(this.withCredentials);
+    // The fetch options of Loader (three r160 and later), as DRACOLoader passes them on.
+    if (typeof loader.setCache === 'function' && this.cache !== undefined) loader.setCache(this.cache);
+    if (typeof loader.setPriority === 'function' && this.priority !== undefined) loader.setPriority(this.priority);
+    const generation = this._generation;
     this.preload();   // the worker warms up during the download
-    loader.load(url, (buffer) => this.parse(buffer, onLoad, onError), onProgress, (e) => {
-      const error = e instanceof Error ? e : new Error(String(e));
-      error.message = `THREE.PTZLoader: ${error.message}`;
-      onError(error);
+    loader.load(url, (buffer) => {
+      // Disposed while downloading: no new worker for it.
+      if (generation !== this._generation) onError(new Error('THREE.PTZLoader: disposed'));
+      else this.parse(buffer, onLoad, onError);
+    }, onProgress, (e) => {
+      // A new Error rather than a prefix written into e: a DOMException (an aborted
+      // fetch) has a read-only message, and writing it threw instead of reporting.
+      onError(new Error(`THREE.PTZLoader: ${e && e.message !== undefined ? e.message : String(e)}`, { cause: e }));
     });
   }
 
@@ -82,6 +99,9 @@ class PTZLoader extends Loader {
 
   /** Decodes to the integer grid coordinates instead: resolves to {grid: Uint32Array, info}. */
   decodeQuantized(buffer) {
+    if (!(buffer instanceof ArrayBuffer)) {
+      return Promise.reject(new Error('THREE.PTZLoader: decodeQuantized() expects an ArrayBuffer'));
+    }
     return this._decode(buffer, true).then((m) => ({ grid: m.grid, info: m.info }));
   }
 
@@ -93,6 +113,10 @@ class PTZLoader extends Loader {
     if (_taskCache.has(buffer)) return _taskCache.get(buffer);
     const pending = this._decode(buffer, false).then((message) => this._createGeometry(message));
     _taskCache.set(buffer, pending);
+    // A task refused before its buffer was sent (the loader was disposed) may be asked again.
+    pending.catch(() => {
+      if (buffer.byteLength > 0 && _taskCache.get(buffer) === pending) _taskCache.delete(buffer);
+    });
     return pending;
   }
 
@@ -120,9 +144,12 @@ class PTZLoader extends Loader {
     }
     const taskID = this.workerNextTaskID++;
     const taskCost = buffer.byteLength;
+    const generation = this._generation;
     let worker;
     const pending = this._getWorker(taskID, taskCost).then((w) => {
       worker = w;
+      // dispose() may have run between the two: its workers are gone.
+      if (generation !== this._generation) throw new Error('THREE.PTZLoader: disposed');
       return new Promise((resolve, reject) => {
         worker._callbacks[taskID] = { resolve, reject };
         worker.postMessage({ type: 'decode', id: taskID, buffer, ...options }, [buffer]);
@@ -149,7 +176,7 @@ class PTZLoader extends Loader {
       ? new Sphere(new Vector3(), 0)
       : box.getBoundingSphere(new Sphere());
 
-    geometry.userData.ptz = { ...info, decodeMs, copyMs };
+    geometry.userData.ptz = { workers: 1, ...info, decodeMs, copyMs };
     return geometry;
   }
 
@@ -209,6 +236,20 @@ class PTZLoader extends Loader {
     worker._taskLoad -= worker._taskCosts[taskID] || 0;
     delete worker._callbacks[taskID];
     delete worker._taskCosts[taskID];
+    if (worker._retired && Object.keys(worker._taskCosts).length === 0) {
+      worker.terminate();
+      this._retiredWorkers.delete(worker);
+    }
+  }
+
+  // Takes the workers out of the pool; each stops once its tasks are done.
+  _retireWorkers() {
+    for (const worker of this.workerPool) {
+      worker._retired = true;
+      if (Object.keys(worker._taskCosts).length === 0) worker.terminate();
+      else this._retiredWorkers.add(worker);
+    }
+    this.workerPool.length = 0;
   }
 
   /** Pending tasks per worker (for tests and debugging). */
@@ -217,12 +258,14 @@ class PTZLoader extends Loader {
   }
 
   dispose() {
-    for (const worker of this.workerPool) {
+    this._generation++;
+    for (const worker of [...this.workerPool, ...this._retiredWorkers]) {
       const error = new Error('THREE.PTZLoader: disposed');
       for (const id in worker._callbacks) worker._callbacks[id].reject(error);
       worker.terminate();
     }
     this.workerPool.length = 0;
+    this._retiredWorkers.clear();
     return this;
   }
 }

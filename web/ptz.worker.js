@@ -44,7 +44,16 @@ function getModule() {
       if (warmUpPoints === 0) console.warn('ptz decoder: warm-up failed');
       self.postMessage({ type: 'ready', warmUpPoints });
       resolve(m);
-    }, (e) => reject(new Error(`cannot instantiate the decoder: ${e && e.message || e}`)));
+    }, (e) => {
+      // Emscripten only says the bytes were empty or bad: ask for the .wasm again to
+      // say which URL failed and how (a 404 shows up as "BufferSource argument is empty").
+      const wasm = new URL('ptz_decoder.wasm', decoderPath).href;
+      const why = `${e && e.message || e}`;
+      fetch(wasm).then(
+        (r) => (r.ok ? `cannot instantiate the decoder ${wasm}: ${why}` : `cannot load the decoder ${wasm}: HTTP ${r.status}`),
+        (f) => `cannot load the decoder ${wasm}: ${f && f.message || f}`,
+      ).then((message) => reject(new Error(message)));
+    });
   });
   // A failed start (404, offline, ...) is retried by the next request instead of poisoning the worker.
   modulePending.catch(() => { modulePending = null; });

@@ -59,7 +59,14 @@ async function modelList() {
     return params.get('models').split(',').filter(Boolean).map((m) => {
       const url = new URL(m.includes('/') ? m : m.endsWith('.ptz') ? m : `${m}.ptz`, m.includes('/') ? location.href : MODELS_DIR);
       const name = url.pathname.split('/').pop().replace(/\.ptz$/, '');
-      return { name, url: url.href, drcUrl: url.href.replace(/\.ptz$/, '.drc'), probeDrc: true };
+      // NAME.drc beside NAME.ptz only: another name has no Draco twin to look for.
+      let drcUrl = null;
+      if (/\.ptz$/i.test(url.pathname)) {
+        const drc = new URL(url.href);
+        drc.pathname = drc.pathname.replace(/\.ptz$/i, '.drc');
+        drcUrl = drc.href;
+      }
+      return { name, url: url.href, drcUrl, probeDrc: true };
     });
   }
   const index = await (await fetch(new URL('index.json', MODELS_DIR))).json().catch(() => null);

@@ -1,6 +1,7 @@
 // ptz viewer: fetch or drop a .ptz file, decode it in a worker (PTZLoader), draw round splats.
 //
-// URL parameters: ?src=URL (default: the demo bunny scan), ?size=F (point size factor),
+// URL parameters: ?src=URL (default: the demo bunny scan), ?size=F (point size factor,
+// 0.25 to 4, the slider's range),
 // When the demo models' index (models/out/index.json, written by models/build.sh) can be
 // fetched, a picker lists them; picking one loads it and puts it in the URL (?src=).
 // ?up=auto|x|y|z (height axis for the colormap and the orbit), ?test (add litPixels to __ptz).
@@ -20,7 +21,18 @@ const params = new URLSearchParams(location.search);
 const $ = (id) => document.getElementById(id);
 const canvas = $('view');
 
-const renderer = new THREE.WebGLRenderer({ canvas, antialias: false, preserveDrawingBuffer: true });
+// Without WebGL (disabled, or no GPU process) the page says so instead of staying blank.
+let renderer;
+try {
+  renderer = new THREE.WebGLRenderer({ canvas, antialias: false, preserveDrawingBuffer: true });
+} catch (e) {
+  const el = $('error');
+  el.textContent = `This browser cannot draw WebGL here: ${e && e.message || e}`;
+  el.classList.add('shown');
+  document.body.classList.add('has-error');
+  document.title = 'error';
+  throw e;
+}
 renderer.setPixelRatio(Math.min(window.devicePixelRatio || 1, 2));
 renderer.setClearColor(BACKGROUND, 1);
 const scene = new THREE.Scene();
@@ -344,6 +356,8 @@ async function load(source) {
     if (gen !== generation) return state;
     const message = String(e && e.message || e);
     console.warn('ptz viewer:', message);   // a warning, not an error: bad input is an expected outcome
+    // The previous cloud goes: left on screen it would pass for the file that failed.
+    if (points) { scene.remove(points); points.geometry.dispose(); points = null; render(); }
     showError(message);
     showStats({});
     setState({ state: 'error', src: name, error: message });

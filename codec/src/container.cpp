@@ -39,6 +39,26 @@ void write_container(const Header& h, uint16_t flags, const std::vector<ChunkEnt
   w.u32(crc32(out.data(), out.size()));
 }
 
+// A failed checksum, said as a truncation where the chunk table (if it is all there)
+// gives the streams more bytes than the file holds: a download or copy cut short is
+// the commonest way to get a bad file, and "checksum mismatch" does not say so.
+static Status checksum_error(const uint8_t* data, size_t size, uint32_t nchunks) {
+  const Status corrupt = Status::error("corrupt .ptz file (checksum mismatch)");
+  if (nchunks == 0 || nchunks > kMaxChunks) return corrupt;
+  const uint64_t table_end = kFileHeaderBytes + uint64_t(nchunks) * kChunkEntryBytes;
+  if (table_end > size) return corrupt;
+  uint64_t expected = table_end + kChecksumBytes;
+  ByteReader t(data + kFileHeaderBytes, size_t(table_end - kFileHeaderBytes));
+  for (uint32_t i = 0; i < nchunks; ++i) {
+    t.take(24);  // points, unique points, parts, L
+    for (int stream = 0; stream < 3; ++stream) expected += t.u32();  // tree, geometry, duplicate bytes
+    t.u32();
+  }
+  if (t.failed || expected <= size) return corrupt;
+  return Status::error("truncated .ptz file: " + std::to_string(size) + " of " + std::to_string(expected) +
+                       " bytes (cut short in download or copy?)");
+}
+
 Status read_container(const uint8_t* data, size_t size, FileLayout& L) {
   if (size == 0) return Status::error("empty input: not a .ptz file");
   if (size < 4 || std::memcmp(data, kMagic, 4) != 0) return Status::error("not a .ptz file (bad magic)");
@@ -62,7 +82,7 @@ Status read_container(const uint8_t* data, size_t size, FileLayout& L) {
     return Status::error("unsupported .ptz version " + std::to_string(h.version) + " (this decoder reads version 1)");
   uint32_t stored = uint32_t(data[size - 4]) | uint32_t(data[size - 3]) << 8 |
                     uint32_t(data[size - 2]) << 16 | uint32_t(data[size - 1]) << 24;
-  if (crc32(data, size - 4) != stored) return Status::error("corrupt .ptz file (checksum mismatch)");
+  if (crc32(data, size - 4) != stored) return checksum_error(data, size, nchunks);
   if (h.bits < kMinBits || h.bits > kMaxBits) return Status::error("corrupt header: bits out of range");
   if (coder > 1) return Status::error("corrupt header: unknown correction coder");
   h.coder = Coder(coder);

@@ -221,6 +221,12 @@ test('viewer shows errors for corrupt and missing files, then loads a good file'
     assert.equal(r.points, model(DEFAULT_MODEL).points);
     assert.equal(await page.title(), 'done');
     assert.equal(await page.locator('#error').isVisible(), false);
+    // A failure after it takes that cloud off the screen: left there, it would pass
+    // for the file that failed.
+    assert.ok((await page.evaluate(() => window.__ptzLitPixels().litPixels)) > 0);
+    r = await page.evaluate(() => window.__ptzLoad('/test/garbage.ptz').then((s) => ({ ...s })));
+    assert.equal(r.state, 'error');
+    assert.equal(await page.evaluate(() => window.__ptzLitPixels().litPixels), 0);
     // The only console errors allowed are the browser's own log line for the 404.
     assert.deepEqual(page.problems.filter((p) => !/404/.test(p)), []);
   } finally {
@@ -344,6 +350,107 @@ test('PTZLoader: loadAsync, parseAsync, worker pool, bounds, errors, dispose', {
   }
 });
 
+test('PTZLoader: an aborted download, dispose() at any moment, bad input and a new decoder folder all settle with a clear error', { timeout: 90000 }, async () => {
+  const page = await newPage(browser);
+  const glue = fs.readFileSync(path.join(ROOT, 'web/lib/ptz_decoder.js'));
+  // A folder whose glue is there but whose .wasm is not.
+  await page.route((url) => url.pathname === '/nowasm/ptz_decoder.js',
+    (route) => route.fulfill({ body: glue, contentType: 'text/javascript' }));
+  try {
+    await page.goto(`${base}web/index.html?test`);
+    await settle(page);
+    const url = `/models/out/${model(DEFAULT_MODEL).file}`;
+    const r = await page.evaluate(async (url) => {
+      const THREE = await import('three');
+      const { PTZLoader } = await import('/web/PTZLoader.js');
+      const errorOf = (p) => p.then(() => 'resolved', (e) => String(e && e.message));
+      const fetchBytes = async () => (await fetch(url)).arrayBuffer();
+      const out = {};
+
+      // An aborted download: a DOMException, whose message cannot be rewritten.
+      const manager = new THREE.LoadingManager();
+      const aborted = new PTZLoader(manager).setDecoderPath('/web/lib/');
+      const abortedLoad = errorOf(aborted.loadAsync(url));
+      manager.abort();
+      out.aborted = await Promise.race([abortedLoad, new Promise((r) => setTimeout(() => r('pending'), 5000))]);
+      aborted.dispose();
+
+      // dispose() in the same tick as parseAsync(): rejected, not pending for ever; the
+      // buffer was never sent, so another loader can still decode it.
+      const buffer = await fetchBytes();
+      const early = new PTZLoader().setDecoderPath('/web/lib/');
+      const parse = errorOf(early.parseAsync(buffer));
+      early.dispose();
+      out.disposedParse = await Promise.race([parse, new Promise((r) => setTimeout(() => r('pending'), 5000))]);
+      const other = new PTZLoader().setDecoderPath('/web/lib/');
+      out.reused = (await other.parseAsync(buffer)).attributes.position.count;
+
+      // dispose() while downloading: rejected, and no worker started for it afterwards.
+      const downloading = new PTZLoader().setDecoderPath('/web/lib/');
+      const load = errorOf(downloading.loadAsync(url));
+      downloading.dispose();
+      out.disposedLoad = await load;
+      out.poolAfterLoad = downloading.workerPool.length;
+
+      // decodeQuantized() checks its input as parseAsync() does.
+      out.typedArray = await errorOf(other.decodeQuantized(new Uint8Array(8)));
+      try { out.nullInput = await errorOf(other.decodeQuantized(null)); } catch (e) { out.nullInput = `threw ${e.message}`; }
+      out.taskLoad = other.taskLoad;
+
+      // A new decoder folder: the running worker retires, the next one loads both files
+      // from the new folder (a missing .wasm is named, with its HTTP status).
+      other.setDecoderPath('/nowasm/');
+      out.poolAfterPath = other.workerPool.length;
+      out.noWasm = await errorOf(other.parseAsync(await fetchBytes()));
+      other.setDecoderPath('/web/lib/');
+      out.back = (await other.parseAsync(await fetchBytes())).attributes.position.count;
+      out.workers = (await other.parseAsync(await fetchBytes())).userData.ptz.workers;
+
+      // The fetch options of Loader reach the FileLoader.
+      let seen = null;
+      const original = THREE.FileLoader.prototype.load;
+      THREE.FileLoader.prototype.load = function (...args) { seen = { cache: this.cache, priority: this.priority }; return original.apply(this, args); };
+      try {
+        await other.setCache('no-store').setPriority('low').loadAsync(url);
+      } finally {
+        THREE.FileLoader.prototype.load = original;
+      }
+      out.fetchOptions = seen;
+      other.dispose();
+      return out;
+    }, url);
+    assert.match(r.aborted, /^THREE\.PTZLoader: ./);
+    assert.equal(r.disposedParse, 'THREE.PTZLoader: disposed');
+    assert.equal(r.reused, model(DEFAULT_MODEL).points);
+    assert.equal(r.disposedLoad, 'THREE.PTZLoader: disposed');
+    assert.equal(r.poolAfterLoad, 0);
+    assert.match(r.typedArray, /^THREE\.PTZLoader: decodeQuantized\(\) expects an ArrayBuffer/);
+    assert.match(r.nullInput, /^THREE\.PTZLoader: decodeQuantized\(\) expects an ArrayBuffer/);
+    assert.ok(r.taskLoad.every((x) => x === 0), JSON.stringify(r.taskLoad));
+    assert.equal(r.poolAfterPath, 0);
+    assert.match(r.noWasm, /^THREE\.PTZLoader: cannot load the decoder .*\/nowasm\/ptz_decoder\.wasm: HTTP 404/);
+    assert.equal(r.back, model(DEFAULT_MODEL).points);
+    assert.equal(r.workers, 1);
+    assert.deepEqual(r.fetchOptions, { cache: 'no-store', priority: 'low' });
+    assert.deepEqual(page.problems.filter((p) => !/404|abort/i.test(p)), []);
+  } finally {
+    await page.close();
+  }
+});
+
+test('viewer without WebGL shows an error instead of a blank page', { timeout: 60000 }, async () => {
+  const noGL = await launch(['--disable-3d-apis']);
+  try {
+    const page = await newPage(noGL);
+    await page.goto(`${base}web/index.html?test`);
+    assert.equal(await settle(page), 'error');
+    assert.ok(await page.locator('#error').isVisible(), 'the error banner is visible');
+    assert.match(await page.locator('#error').textContent(), /WebGL/);
+  } finally {
+    await noGL.close();
+  }
+});
+
 test('PTZLoader: a file of several chunks is spread over the pool and joins to exactly the one-worker result', { timeout: 90000 }, async () => {
   assert.ok(hasNative(), 'the native CLI makes the chunked file');
   const dir = fs.mkdtempSync(path.join(os.tmpdir(), 'ptz-split-'));
@@ -391,7 +498,7 @@ test('PTZLoader: a file of several chunks is spread over the pool and joins to e
     assert.ok(r.gridIsU32);
     assert.deepEqual(r.box3, r.box1);
     assert.deepEqual(r.predictors3, r.predictors1);
-    assert.equal(r.workers1, undefined);
+    assert.equal(r.workers1, 1);   // one worker says so too
     assert.equal(r.workers3, 3);
     assert.equal(r.pool3, 3);
     assert.deepEqual(r.taskLoad3, [0, 0, 0]);
