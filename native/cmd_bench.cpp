@@ -3,6 +3,8 @@
 // optionally writes the same results as JSON.
 #include <algorithm>
 #include <chrono>
+#include <cmath>
+#include <cstdlib>
 #include <cstdio>
 #include <fstream>
 #include <map>
@@ -53,10 +55,12 @@ struct Row {
   double decode_mpps = 0, encode_mpps = 0;
 };
 
-bool measure(const std::string& path, const BenchArgs& a, Row& row, std::string& err) {
+// kOk, or the exit code of the failure with its line in `err`.
+int measure(const std::string& path, const BenchArgs& a, Row& row, std::string& err) {
+  if (std::string why = unreadable(path); !why.empty()) { err = why; return kIoError; }
   io::PointSet pts;
-  if (!io::read_points(path, pts, err)) return false;
-  if (pts.size() == 0) { err = path + ": no points"; return false; }
+  if (!io::read_points(path, pts, err)) return kBadInput;
+  if (pts.size() == 0) { err = path + ": no points"; return kBadInput; }
   row.name = stem(path);
   std::vector<uint8_t> best;
   for (Coder c : {Coder::axial, Coder::radial}) {
@@ -70,7 +74,7 @@ bool measure(const std::string& path, const BenchArgs& a, Row& row, std::string&
       auto t0 = Clock::now();
       Status s = encode(pts.xyz.data(), pts.size(), opt, out, &st);
       times.push_back(seconds_since(t0));
-      if (!s.ok()) { err = path + ": " + s.message; return false; }
+      if (!s.ok()) { err = path + ": " + s.message; return kBadInput; }
     }
     const double n = double(st.points);
     CoderResult& cr = c == Coder::axial ? row.axial : row.radial;
@@ -88,7 +92,9 @@ bool measure(const std::string& path, const BenchArgs& a, Row& row, std::string&
     if (best.empty() || out.size() < best.size()) {
       best = out;
       row.correction = st.mean_correction;
-      for (int p = 0; p < 4; ++p) row.predictors[p] = 100.0 * st.predictors[p] / double(st.unique_points);
+      // Shares of the points coded with a predictor (all but the roots), as info prints them.
+      const uint64_t predicted = st.predictors[0] + st.predictors[1] + st.predictors[2] + st.predictors[3];
+      for (int p = 0; p < 4; ++p) row.predictors[p] = predicted ? 100.0 * st.predictors[p] / double(predicted) : 0.0;
     }
   }
   std::vector<double> times;
@@ -97,12 +103,19 @@ bool measure(const std::string& path, const BenchArgs& a, Row& row, std::string&
     auto t0 = Clock::now();
     Status s = decode(best.data(), best.size(), cloud);
     double t = seconds_since(t0);
-    if (!s.ok()) { err = path + ": decode failed: " + s.message; return false; }
+    if (!s.ok()) { err = path + ": decode failed: " + s.message; return kBadInput; }
     if (r > 0) times.push_back(t);  // the first run warms the caches
   }
   row.decode_mpps = row.points / median(times) / 1e6;
   row.encode_mpps = row.points / (row.axial.encode_s + row.radial.encode_s) * 2 / 1e6;
-  return true;
+  return kOk;
+}
+
+// A number from the paper's table, or false for a cell that is not one ("–", "n/a").
+bool paper_number(const std::string& cell, double& out) {
+  char* end = nullptr;
+  out = std::strtod(cell.c_str(), &end);
+  return !cell.empty() && end && *end == '\0' && std::isfinite(out);
 }
 
 std::string cell(const PaperTable& paper, const std::string& model, const std::string& col) {
@@ -115,6 +128,11 @@ std::string cell(const PaperTable& paper, const std::string& model, const std::s
 }  // namespace
 
 int run_bench(const BenchArgs& a) {
+  // Refused before the measuring, not after it (as encode and decode refuse).
+  if (!a.json_output.empty() && a.json_output != "-" && file_exists(a.json_output) && !a.force) {
+    std::fprintf(stderr, "ptz: %s: already exists (use -f to overwrite)\n", a.json_output.c_str());
+    return kIoError;
+  }
   PaperTable paper;
   if (!a.paper_table.empty()) paper = read_paper(a.paper_table);
   std::vector<Row> rows;
@@ -122,12 +140,17 @@ int run_bench(const BenchArgs& a) {
   for (const std::string& path : a.inputs) {
     Row row;
     std::string err;
-    if (!measure(path, a, row, err)) { std::fprintf(stderr, "ptz: %s\n", err.c_str()); exit = kBadInput; continue; }
+    if (int code = measure(path, a, row, err); code != kOk) {
+      std::fprintf(stderr, "ptz: %s\n", err.c_str());
+      exit = std::max(exit, code);
+      continue;
+    }
     rows.push_back(row);
     if (a.say.verbose) std::fprintf(stderr, "measured %s\n", path.c_str());
   }
   std::printf("Bits per point at %d bits per coordinate (file size x 8 / points); paper = Merry et al. Tables 1-2;\n"
-              "B/L/R/F and corr (mean correction length) are those of the smaller of the two files.\n\n", a.bits);
+              "B/L/R/F (%% of the points coded with a predictor) and corr (mean correction length) are those of the\n"
+              "smaller of the two files; each total also counts the file's header and chunk table.\n\n", a.bits);
   std::printf("| model | points | L | B/L/R/F %% | corr | axial tree+geom=total | radial tree+geom=total | ptz best | paper axial | paper radial | paper L | paper tree/geom | encode Mpt/s | decode Mpt/s |\n");
   std::printf("|---|---:|---:|---|---:|---|---|---:|---:|---:|---:|---|---:|---:|\n");
   for (const Row& r : rows) {
@@ -162,8 +185,9 @@ int run_bench(const BenchArgs& a) {
       }
       js.field("best_bpp", std::min(r.axial.total, r.radial.total));
       std::string pa = cell(paper, r.name, "axial"), pr = cell(paper, r.name, "radial");
-      if (!pa.empty()) js.field("paper_axial_bpp", std::stod(pa));
-      if (!pr.empty()) js.field("paper_radial_bpp", std::stod(pr));
+      double v;
+      if (paper_number(pa, v)) js.field("paper_axial_bpp", v);
+      if (paper_number(pr, v)) js.field("paper_radial_bpp", v);
       js.field("decode_mpoints_per_s", r.decode_mpps);
       js.field("encode_mpoints_per_s", r.encode_mpps);
       js.end_object();

@@ -6,6 +6,8 @@
 #include <chrono>
 #include <cstdio>
 
+#include <unistd.h>
+
 #include "batch.h"
 #include "commands.h"
 #include "files.h"
@@ -36,6 +38,7 @@ void decode_one(const DecodeArgs& a, Job& job) {
     }
   std::vector<uint8_t> bytes;
   std::string err;
+  if (std::string why = unreadable(job.input); !why.empty()) { job.exit = kIoError; job.error = why; return; }
   if (!read_file(job.input, bytes, err)) { job.exit = kIoError; job.error = err; return; }
   // With --runs N the file is decoded N times in this process and the median time
   // reported, so one-off set-up (page faults, the radial shells) does not count.
@@ -52,21 +55,33 @@ void decode_one(const DecodeArgs& a, Job& job) {
   std::sort(times.begin(), times.end());
   const double ms = times[(times.size() - 1) / 2];  // lower middle: from two runs on, not the cold first one
 
-  if (!job.raw_grid.empty()) {
-    std::vector<uint8_t> raw(cloud.q.size() * 4);
-    for (size_t i = 0; i < cloud.q.size(); ++i)
-      for (int b = 0; b < 4; ++b) raw[4 * i + b] = uint8_t(cloud.q[i] >> (8 * b));
-    if (!write_file_atomic(job.raw_grid, raw, err)) { job.exit = kIoError; job.error = err; return; }
-  }
+  // Both outputs are made first and written after, the PLY first: a PLY that
+  // cannot be written leaves no raw grid behind either.
+  std::vector<uint8_t> ply, raw;
   if (!job.output.empty()) {
     std::vector<double> xyz(cloud.q.size());
     dequantize(cloud, xyz.data());
-    // Float is enough when every point stays within a quarter step: it then
-    // re-quantises to the same grid point.
-    const double tolerance = cloud.header.step / 4;
-    std::vector<uint8_t> ply;
+    // Float is enough when every coordinate stays within a sixteenth of a step.
+    // Re-encoding takes a new origin and step from the floats' own bounds, each off
+    // by up to that rounding error e, and a point's grid index then moves by up to
+    // about 4e / step (e of its own, e of the origin, and the step's error times
+    // up to 2^bits - 1 steps): e <= step / 16 keeps that under half a step, so a
+    // re-encoded file decodes to the same grid points.  (A quarter step, the rule
+    // before, let such points move by one step where the grid is near float
+    // precision, e.g. a 1 m object at 1 km at 12 bits.)
+    const double tolerance = cloud.header.step / 16;
     io::write_ply_to_memory(xyz.data(), cloud.size(), tolerance, ply);
-    if (!write_file_atomic(job.output, ply, err)) { job.exit = kIoError; job.error = err; return; }
+  }
+  if (!job.raw_grid.empty()) {
+    raw.resize(cloud.q.size() * 4);
+    for (size_t i = 0; i < cloud.q.size(); ++i)
+      for (int b = 0; b < 4; ++b) raw[4 * i + b] = uint8_t(cloud.q[i] >> (8 * b));
+  }
+  if (!job.output.empty() && !write_file_atomic(job.output, ply, err)) { job.exit = kIoError; job.error = err; return; }
+  if (!job.raw_grid.empty() && !write_file_atomic(job.raw_grid, raw, err)) {
+    job.exit = kIoError;
+    job.error = err + (job.output.empty() || job.output == "-" ? "" : " (" + job.output + " was written)");
+    return;
   }
   char buf[512];
   std::snprintf(buf, sizeof buf, "%s: %zu point%s in %.1f ms (%.1f M points/s)%s%s", job.input.c_str(), cloud.size(),
@@ -80,6 +95,19 @@ void decode_one(const DecodeArgs& a, Job& job) {
 int run_decode(const DecodeArgs& a) {
   if (a.inputs.size() > 1 && (!a.output.empty() || !a.raw_grid.empty())) {
     std::fprintf(stderr, "ptz: -o and --raw-grid take one input; use -d DIR for several\n");
+    return kUsage;
+  }
+  if (a.output == "-" && a.raw_grid == "-") {
+    std::fprintf(stderr, "ptz: -o - and --raw-grid - would both write to standard output\n");
+    return kUsage;
+  }
+  if ((a.output == "-" || a.raw_grid == "-") && isatty(STDOUT_FILENO)) {  // refused now, not after decoding
+    std::fprintf(stderr, "ptz: refusing to write binary data to a terminal\n");
+    return kUsage;
+  }
+  if (!a.output.empty() && !a.raw_grid.empty() && a.output != "-" &&
+      canonical_output(a.output) == canonical_output(a.raw_grid)) {
+    std::fprintf(stderr, "ptz: -o and --raw-grid name the same file\n");
     return kUsage;
   }
   std::vector<Job> jobs(a.inputs.size());

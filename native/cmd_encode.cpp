@@ -42,6 +42,7 @@ void encode_one(const EncodeArgs& a, uint64_t memory_limit, int candidate_thread
     job.error = job.output + ": already exists (use -f to overwrite)";
     return;
   }
+  if (std::string why = unreadable(job.input); !why.empty()) { job.exit = kIoError; job.error = why; return; }
   show_stage(stages, job, "reading");
   io::PointSet points;
   std::string err;
@@ -98,17 +99,25 @@ std::string trees_kept(const EncodeStats& s) {
   return out;
 }
 
+// Each predictor's share of the points coded with one (every unique point but the
+// roots), as info and bench print it: percentages that add up to 100.
+void predictor_percent(const EncodeStats& s, double out[4]) {
+  const uint64_t predicted = s.predictors[0] + s.predictors[1] + s.predictors[2] + s.predictors[3];
+  for (int p = 0; p < 4; ++p) out[p] = predicted ? 100.0 * s.predictors[p] / double(predicted) : 0.0;
+}
+
 std::string details(const Job& j) {
   const EncodeStats& s = j.stats;
   const double n = double(s.points);
+  double pp[4];
+  predictor_percent(s, pp);
   char buf[640];
   std::snprintf(buf, sizeof buf,
                 "  unique %llu, chunks %u, parts %llu, L %.1f, predictors B %.1f%% L %.1f%% R %.1f%% F %.1f%%, correction %.2f,"
                 " tree %.2f + geometry %.2f + duplicates %.2f bpp, axial %s, radial %s, spanning tree %s;"
                 " seconds: quantise %.3f, graph %.3f, forest %.3f, streams %.3f",
                 (unsigned long long)s.unique_points, s.chunks, (unsigned long long)s.parts, s.max_L,
-                100.0 * s.predictors[0] / n, 100.0 * s.predictors[1] / n, 100.0 * s.predictors[2] / n,
-                100.0 * s.predictors[3] / n, s.mean_correction, 8.0 * s.tree_bytes / n, 8.0 * s.geometry_bytes / n,
+                pp[0], pp[1], pp[2], pp[3], s.mean_correction, 8.0 * s.tree_bytes / n, 8.0 * s.geometry_bytes / n,
                 8.0 * s.duplicate_bytes / n, s.axial_bytes ? human_bytes(s.axial_bytes).c_str() : "-",
                 s.radial_bytes ? human_bytes(s.radial_bytes).c_str() : "-", trees_kept(s).c_str(), s.quantize_seconds, s.graph_seconds,
                 s.forest_seconds, s.streams_seconds);
@@ -133,8 +142,8 @@ void json_job(Json& js, const Job& j) {
     js.field("coder", coder_name(s.coder));
     js.field("L", s.max_L);
     js.field("correction", s.mean_correction);
-    double predictors[4];  // B, L, R, F: percent of the unique points
-    for (int p = 0; p < 4; ++p) predictors[p] = 100.0 * s.predictors[p] / double(s.unique_points);
+    double predictors[4];  // B, L, R, F
+    predictor_percent(s, predictors);
     js.array_field("predictors_percent", predictors);
     js.field("spanning_tree", trees_kept(s));
     js.field("seconds", j.seconds);
@@ -151,6 +160,14 @@ void json_job(Json& js, const Job& j) {
 int run_encode(const EncodeArgs& a) {
   if (!a.output.empty() && a.inputs.size() > 1) {
     std::fprintf(stderr, "ptz: -o takes one input; use -d DIR for several\n");
+    return kUsage;
+  }
+  if (a.output == "-" && a.say.json) {
+    std::fprintf(stderr, "ptz: --json and -o - would both write to standard output\n");
+    return kUsage;
+  }
+  if (a.output == "-" && isatty(STDOUT_FILENO)) {  // refused now, not after the encoding
+    std::fprintf(stderr, "ptz: refusing to write binary data to a terminal\n");
     return kUsage;
   }
   std::vector<Job> jobs(a.inputs.size());

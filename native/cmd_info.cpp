@@ -64,6 +64,7 @@ void print_json(Json& js, const std::string& path, const Info& i) {
   const double n = double(h.points);
   js.begin_object();
   js.field("file", path);
+  js.field("ok", true);
   js.field("version", h.version);
   js.field("coder", coder_name(h.coder));
   js.field("contexts", h.contexts == ContextSet::rich ? "rich" : "simple");
@@ -100,9 +101,21 @@ int run_info(const InfoArgs& a) {
     Info info;
     std::string err;
     int code = describe(path, info, err);
-    if (code != kOk) { std::fprintf(stderr, "ptz: %s\n", err.c_str()); exit = std::max(exit, code); continue; }
+    if (code != kOk) {
+      std::fprintf(stderr, "ptz: %s\n", err.c_str());
+      exit = std::max(exit, code);
+      // In JSON a failed file keeps its place, as in encode --json.
+      if (a.say.json) {
+        js.begin_object();
+        js.field("file", path);
+        js.field("ok", false);
+        js.field("error", err);
+        js.end_object();
+      }
+      continue;
+    }
     if (a.say.json) print_json(js, path, info);
-    else print_text(path, info);
+    else if (!a.say.quiet) print_text(path, info);
   }
   if (a.say.json) { js.end_array(); std::printf("%s\n", js.str().c_str()); }
   return exit;

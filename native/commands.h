@@ -45,6 +45,7 @@ struct BenchArgs {
   std::string paper_table, json_output;
   int bits = 12;
   int runs = 5;
+  bool force = false;
   Verbosity say;
 };
 int run_bench(const BenchArgs& a);

@@ -1,7 +1,11 @@
 #include "files.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cerrno>
+#include <climits>
+#include <csignal>
+#include <cstdlib>
 #include <cstdio>
 #include <cstring>
 #include <thread>
@@ -12,6 +16,72 @@
 #include "batch.h"
 
 namespace ptz::cli {
+
+namespace {
+// The temporary files of write_file_atomic, for the signal handler: fixed slots of
+// fixed size, since a handler may not allocate.  A slot is claimed with an atomic
+// flag; jobs of a batch write at most one file each at a time.
+constexpr int kTempSlots = 64;
+constexpr size_t kTempName = PATH_MAX + 16;
+struct TempSlot {
+  std::atomic<bool> used{false};
+  std::atomic<bool> live{false};
+  char name[kTempName];
+};
+TempSlot g_temps[kTempSlots];
+
+int claim_temp(const char* name) {
+  if (std::strlen(name) >= kTempName) return -1;
+  for (int i = 0; i < kTempSlots; ++i) {
+    bool expected = false;
+    if (g_temps[i].used.compare_exchange_strong(expected, true)) {
+      std::strcpy(g_temps[i].name, name);
+      g_temps[i].live.store(true);
+      return i;
+    }
+  }
+  return -1;  // all taken: this file is just not cleaned up on a signal
+}
+void release_temp(int slot) {
+  if (slot < 0) return;
+  g_temps[slot].live.store(false);
+  g_temps[slot].used.store(false);
+}
+
+extern "C" void on_stop_signal(int sig) {
+  for (TempSlot& t : g_temps)
+    if (t.live.load()) ::unlink(t.name);  // async-signal-safe
+  std::signal(sig, SIG_DFL);
+  std::raise(sig);
+}
+}  // namespace
+
+void remove_temporaries_on_signals() {
+  for (int sig : {SIGINT, SIGTERM, SIGHUP, SIGPIPE}) std::signal(sig, on_stop_signal);
+}
+
+std::string unreadable(const std::string& path) {
+  if (path == "-") return "";
+  struct stat s;
+  if (::stat(path.c_str(), &s) != 0) return path + ": " + std::strerror(errno);
+  if (S_ISDIR(s.st_mode)) return path + ": is a directory";
+  if (::access(path.c_str(), R_OK) != 0) return path + ": " + std::strerror(errno);
+  return "";
+}
+
+std::string canonical_output(const std::string& path) {
+  if (path.empty() || path == "-") return path;
+  const size_t slash = path.find_last_of('/');
+  const std::string dir = slash == std::string::npos ? "." : slash == 0 ? "/" : path.substr(0, slash);
+  const std::string name = slash == std::string::npos ? path : path.substr(slash + 1);
+  char real[PATH_MAX];
+  if (!::realpath(dir.c_str(), real)) return path;
+  // The name itself may be a link to another file: follow it when it exists.
+  const std::string joined = std::string(real) + (std::strcmp(real, "/") == 0 ? "" : "/") + name;
+  char target[PATH_MAX];
+  if (::realpath(joined.c_str(), target)) return target;
+  return joined;
+}
 
 bool read_file(const std::string& path, std::vector<uint8_t>& out, std::string& error) {
   out.clear();
@@ -27,6 +97,19 @@ bool read_file(const std::string& path, std::vector<uint8_t>& out, std::string& 
   return true;
 }
 
+namespace {
+// The umask, read once (reading it means setting it, so not from several threads).
+mode_t process_umask() {
+  static const mode_t mask = [] {
+    const mode_t m = ::umask(022);
+    ::umask(m);
+    return m;
+  }();
+  return mask;
+}
+[[maybe_unused]] const mode_t kUmaskAtStart = process_umask();  // before any job thread starts
+}  // namespace
+
 bool write_file_atomic(const std::string& path, const std::vector<uint8_t>& data, std::string& error) {
   if (path == "-") {
     if (isatty(STDOUT_FILENO)) { error = "refusing to write binary data to a terminal"; return false; }
@@ -40,6 +123,7 @@ bool write_file_atomic(const std::string& path, const std::vector<uint8_t>& data
   name.push_back('\0');
   int fd = mkstemp(name.data());
   if (fd < 0) { error = path + ": cannot create: " + std::strerror(errno); return false; }
+  const int slot = claim_temp(name.data());
   size_t done = 0;
   while (done < data.size()) {
     ssize_t w = ::write(fd, data.data() + done, data.size() - done);
@@ -49,13 +133,18 @@ bool write_file_atomic(const std::string& path, const std::vector<uint8_t>& data
   bool ok = done == data.size() && ::fsync(fd) == 0;
   int saved = errno;
   ok = (::close(fd) == 0) && ok;
-  ::chmod(name.data(), 0644);
+  // mkstemp makes the file 0600: give it what a new file would get (0666 less the
+  // umask), or, when it replaces a file (-f), that file's permissions.
+  struct stat old;
+  ::chmod(name.data(), ::stat(path.c_str(), &old) == 0 ? (old.st_mode & 07777) : (0666 & ~process_umask()));
   if (!ok || std::rename(name.data(), path.c_str()) != 0) {
     if (ok) saved = errno;
     ::unlink(name.data());
+    release_temp(slot);
     error = path + ": write failed: " + std::strerror(saved);
     return false;
   }
+  release_temp(slot);
   return true;
 }
 
@@ -89,14 +178,15 @@ std::string human_bytes(uint64_t b) {
 }
 
 namespace {
-// The first path two outputs share ("" if none; empty paths ignored).
+// The first path two outputs share, under any spelling ("" if none; empty paths and
+// "-" ignored).
 std::string shared_output(const std::vector<std::string>& outputs) {
-  std::vector<std::string> sorted;
+  std::vector<std::pair<std::string, std::string>> sorted;  // (canonical, as given)
   for (const std::string& o : outputs)
-    if (!o.empty()) sorted.push_back(o);
+    if (!o.empty() && o != "-") sorted.push_back({canonical_output(o), o});
   std::sort(sorted.begin(), sorted.end());
-  auto same = std::adjacent_find(sorted.begin(), sorted.end());
-  return same == sorted.end() ? std::string() : *same;
+  auto same = std::adjacent_find(sorted.begin(), sorted.end(), [](const auto& a, const auto& b) { return a.first == b.first; });
+  return same == sorted.end() ? std::string() : same->second;
 }
 }  // namespace
 

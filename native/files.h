@@ -17,6 +17,18 @@ bool read_file(const std::string& path, std::vector<uint8_t>& out, std::string& 
 // to standard output (refused when it is a terminal).
 bool write_file_atomic(const std::string& path, const std::vector<uint8_t>& data, std::string& error);
 
+// Why `path` cannot be read as an input file ("" if it can): missing, a directory,
+// no permission.  Checked before reading so that such a file is an I/O error (exit 3).
+std::string unreadable(const std::string& path);
+
+// The same file under any spelling ("./a.ptz", "a.ptz", "dir/../a.ptz"): the real
+// path of its folder, then its name; `path` itself when its folder does not exist.
+std::string canonical_output(const std::string& path);
+
+// Temporary files being written: removed if the run is stopped by SIGINT, SIGTERM,
+// SIGHUP or SIGPIPE, before the signal takes its default action.
+void remove_temporaries_on_signals();
+
 bool file_exists(const std::string& path);
 bool is_directory(const std::string& path);
 std::string base_name(const std::string& path);       // "a/b/bunny.obj" -> "bunny.obj"

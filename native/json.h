@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <string>
 
 namespace ptz::cli {
@@ -22,8 +23,13 @@ class Json {
   void value(double v) {
     sep();
     if (!std::isfinite(v)) { s_ += "null"; return; }
+    // The shortest form that reads back as the same double: origins and steps must
+    // survive exactly (with "%.6g" a UTM origin was off by metres).
     char b[32];
-    std::snprintf(b, sizeof b, "%.6g", v);
+    for (int digits = 6; digits <= 17; ++digits) {
+      std::snprintf(b, sizeof b, "%.*g", digits, v);
+      if (std::strtod(b, nullptr) == v) break;
+    }
     s_ += b;
   }
   template <class T> void field(const std::string& k, const T& v) { key(k); value(v); }

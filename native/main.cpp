@@ -18,6 +18,15 @@ void add_verbosity(CLI::App* app, Verbosity& v, bool json) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  remove_temporaries_on_signals();  // Ctrl-C leaves no NAME.tmp.XXXXXX behind
+  // An unknown command is said as such (CLI11 would only say one is required).
+  if (argc > 1 && argv[1][0] != '-') {
+    const std::string command = argv[1];
+    if (command != "encode" && command != "decode" && command != "info" && command != "bench") {
+      std::fprintf(stderr, "ptz: unknown command '%s' (encode, decode, info or bench; see ptz --help)\n", command.c_str());
+      return kUsage;
+    }
+  }
   CLI::App app{"ptz: spanning-tree compression of dense point clouds (Merry, Marais & Gain)"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "ptz 1.0.0 (format version 1)");
@@ -48,7 +57,8 @@ int main(int argc, char** argv) {
   e->add_option("-j,--threads", enc.threads, "Files encoded in parallel (default: one per core)")
       ->check(CLI::Range(0, 256));
   e->add_option("--max-memory", enc.max_memory_mib,
-                "Refuse inputs whose encoding would need more MiB than this (default: 80% of RAM / jobs)");
+                "Refuse inputs whose encoding would need more MiB than this (0 or unset: 80% of RAM / jobs)")
+      ->check(CLI::NonNegativeNumber & CLI::Range(uint64_t(0), uint64_t(1) << 30));  // 1 PiB; MiB << 20 stays in 64 bits
   e->add_flag("-f,--force", enc.force, "Overwrite existing outputs");
   add_verbosity(e, enc.say, true);
 
@@ -58,27 +68,33 @@ int main(int argc, char** argv) {
   auto* dec_out = d->add_option("-o,--output", dec.output, "Output .ply (one input only; '-' for standard output)");
   d->add_option("-d,--directory", dec.directory, "Output folder (one NAME.ply per input)")->excludes(dec_out);
   d->add_option("--raw-grid", dec.raw_grid,
-                "Also write the grid coordinates as little-endian uint32 x,y,z (one input only)");
+                "Write the grid coordinates as little-endian uint32 x,y,z (one input only); with -o, as well as the "
+                "PLY, else instead of it");
   d->add_option("-j,--threads", dec.threads, "Files decoded in parallel (default: one per core)")
       ->check(CLI::Range(0, 256));
-  d->add_option("--max-points", dec.max_points, "Refuse files with more points than this");
+  d->add_option("--max-points", dec.max_points, "Refuse files with more points than this (at least 1)")
+      ->check(CLI::NonNegativeNumber & CLI::Range(uint64_t(1), UINT64_MAX));
   d->add_option("--runs", dec.runs, "Decode this many times and report the median time")->check(CLI::Range(1, 1000));
   d->add_flag("-f,--force", dec.force, "Overwrite existing outputs");
-  add_verbosity(d, dec.say, false);
+  d->add_flag("-q,--quiet", dec.say.quiet, "Print errors only");
 
   InfoArgs inf;
   CLI::App* i = app.add_subcommand("info", "Describe .ptz files: points, grid, sizes, predictor mix");
   i->add_option("inputs", inf.inputs, "Input .ptz files")->required();
-  add_verbosity(i, inf.say, true);
+  i->add_flag("-q,--quiet", inf.say.quiet, "Print errors only (the exit status says whether every file is valid)");
+  i->add_flag("--json", inf.say.json, "Print machine-readable JSON");
 
   BenchArgs ben;
   CLI::App* b = app.add_subcommand("bench", "Measure bits per point and speed on point files");
   b->add_option("inputs", ben.inputs, "Input point files")->required();
-  b->add_option("--paper", ben.paper_table, "The paper's Table 1/2 as TSV, printed beside the results");
+  b->add_option("--paper", ben.paper_table, "The paper's Table 1/2 as TSV, printed beside the results")
+      ->check(CLI::ExistingFile);
   b->add_option("--json-out", ben.json_output, "Also write the results as JSON to this file");
+  b->add_flag("-f,--force", ben.force, "Overwrite an existing --json-out file");
   b->add_option("-b,--bits", ben.bits, "Bits per coordinate")->check(CLI::Range(ptz::kMinBits, ptz::kMaxBits));
-  b->add_option("--runs", ben.runs, "Timed runs per measurement (median is reported)")->check(CLI::Range(1, 100));
-  add_verbosity(b, ben.say, false);
+  b->add_option("--runs", ben.runs, "Timed decodes per file, median reported (encodes: up to 3)")
+      ->check(CLI::Range(1, 100));
+  b->add_flag("-v,--verbose", ben.say.verbose, "Say each file as it is measured");
 
   try {
     app.parse(argc, argv);

@@ -8,6 +8,9 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
+#include <cstdlib>
+#include <cstring>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -80,6 +83,8 @@ std::string grid_xyz(int n) {
 
 int lines(const std::string& s) { int n = 0; for (char c : s) n += c == '\n'; return n; }
 
+std::string base_name_of(const std::string& p) { return p.substr(p.find_last_of('/') + 1); }
+
 }  // namespace
 
 TEST_CASE("cli: a good file encodes, decodes and describes itself", "[cli]") {
@@ -121,7 +126,7 @@ TEST_CASE("cli: --chunk-points cuts a cloud into chunks that info reports and de
   CHECK(ptz("encode --chunk-points 0 " + quote(in) + " -o " + quote(t.at("z.ptz"))).exit == 1);
 }
 
-TEST_CASE("cli: unreadable inputs fail with one line and exit 2", "[cli]") {
+TEST_CASE("cli: bad inputs fail with one line, exit 2, and missing ones exit 3", "[cli]") {
   TempDir t;
   struct Case { const char* name; std::string body; const char* says; };
   const std::vector<Case> cases = {
@@ -150,12 +155,20 @@ TEST_CASE("cli: unreadable inputs fail with one line and exit 2", "[cli]") {
     CHECK(r.err.find(c.says) != std::string::npos);
     CHECK_FALSE(exists(out));
   }
-  Run missing = ptz("encode " + quote(t.at("missing.ply")) + " -o " + quote(t.at("m.ptz")));
-  CHECK(missing.exit == 2);
-  CHECK(lines(missing.err) == 1);
-  Run dir = ptz("encode " + quote(t.path) + " -o " + quote(t.at("d.ptz")));
-  CHECK(dir.exit == 2);
-  CHECK(dir.err.find("directory") != std::string::npos);
+  // A file that cannot be read at all is an I/O error (3), as README says, for every
+  // command alike; one that reads but is not a point file is bad input (2, above).
+  for (const char* command : {"encode", "decode", "info", "bench"}) {
+    INFO(command);
+    Run missing = ptz(std::string(command) + " " + quote(t.at("missing.ply")) +
+                      (std::string(command) == "encode" || std::string(command) == "decode" ? " -o " + quote(t.at("m.out")) : ""));
+    CHECK(missing.exit == 3);
+    CHECK(lines(missing.err) == 1);
+    CHECK(missing.err.find("No such file") != std::string::npos);
+    Run dir = ptz(std::string(command) + " " + quote(t.path) +
+                  (std::string(command) == "encode" || std::string(command) == "decode" ? " -o " + quote(t.at("d.out")) : ""));
+    CHECK(dir.exit == 3);
+    CHECK(dir.err.find("directory") != std::string::npos);
+  }
   for (const std::string& n : t.list()) CHECK(n.find(".tmp.") == std::string::npos);
 }
 
@@ -210,6 +223,146 @@ TEST_CASE("cli: bench reports the predictors and correction of the file it keeps
   CHECK(json_raw(bench, "predictors_percent") == json_raw(best, "predictors_percent"));
   CHECK(json_raw(bench, "correction") == json_raw(best, "correction"));
   CHECK(json_raw(bench, "best_bpp") == json_raw(best, "bpp"));
+}
+
+TEST_CASE("cli: two outputs on standard output, or one file under two names, are refused before any work", "[cli]") {
+  TempDir t;
+  const std::string in = t.file("s.xyz", grid_xyz(10));
+  t.file("s.off", "OFF\n3 0 0\n0 0 0\n1 0 0\n0 1 0\n");
+  Run json = ptz("encode --json " + quote(in) + " -o -");
+  CHECK(json.exit == 1);
+  CHECK(json.err.find("standard output") != std::string::npos);
+  REQUIRE(ptz("encode -q " + quote(in) + " -o " + quote(t.at("s.ptz"))).exit == 0);
+  Run both = ptz("decode " + quote(t.at("s.ptz")) + " -o - --raw-grid -");
+  CHECK(both.exit == 1);
+  CHECK(both.err.find("standard output") != std::string::npos);
+  Run same = ptz("decode " + quote(t.at("s.ptz")) + " -o " + quote(t.at("g.out")) + " --raw-grid " + quote(t.path + "/./g.out"));
+  CHECK(same.exit == 1);
+  CHECK(same.err.find("same file") != std::string::npos);
+  CHECK_FALSE(exists(t.at("g.out")));
+  // s.xyz and s.off both write s.ptz; spelt differently, they are still one file.
+  Run alias = ptz("encode -f " + quote(t.path + "/./s.xyz") + " " + quote(t.at("s.off")));
+  CHECK(alias.exit == 1);
+  CHECK(alias.err.find("would both write") != std::string::npos);
+  Run alias2 = ptz("decode -f " + quote(t.at("s.ptz")) + " " + quote(t.path + "/../" + base_name_of(t.path) + "/s.ptz"));
+  CHECK(alias2.exit == 1);
+}
+
+// Decode, re-encode, decode: the same grid points even where the grid is close to
+// float precision (here a step of about 2 float ulps: a 1-unit object near 1024 at
+// 12 bits), where a quarter-step float rule moved 73 of these 301 points by a step.
+TEST_CASE("cli: re-encoding a decoded file gives the same grid points near float precision", "[cli]") {
+  TempDir t;
+  const double u = std::ldexp(1.0, -13), s = u * 2.0005, e = 4095 * s, ox = 1024.0, oy = 1024.0 + 100.49 * u;
+  std::string xyz;
+  char line[96];
+  auto add = [&](double x, double y) { std::snprintf(line, sizeof line, "%.17g %.17g 0\n", x, y); xyz += line; };
+  add(ox, oy);
+  add(ox + e, oy);
+  for (int g = 4095 - 300; g < 4095 - 1; ++g) add(ox + (g % 7) * s, oy + g * s);
+  const std::string in = t.file("near.xyz", xyz);
+  REQUIRE(ptz("encode -q " + quote(in) + " -o " + quote(t.at("a.ptz"))).exit == 0);
+  REQUIRE(ptz("decode -q " + quote(t.at("a.ptz")) + " -o " + quote(t.at("a.ply")) + " --raw-grid " + quote(t.at("a.grid"))).exit == 0);
+  REQUIRE(ptz("encode -q " + quote(t.at("a.ply")) + " -o " + quote(t.at("b.ptz"))).exit == 0);
+  REQUIRE(ptz("decode -q " + quote(t.at("b.ptz")) + " --raw-grid " + quote(t.at("b.grid"))).exit == 0);
+  auto triples = [&](const std::string& file) {
+    const std::string bytes = slurp(t.at(file));
+    std::vector<std::array<uint32_t, 3>> v(bytes.size() / 12);
+    std::memcpy(v.data(), bytes.data(), v.size() * 12);
+    std::sort(v.begin(), v.end());
+    return v;
+  };
+  const auto a = triples("a.grid"), b = triples("b.grid");
+  REQUIRE(a.size() == 301);
+  CHECK(a == b);
+}
+
+TEST_CASE("cli: bench refuses to clobber its JSON, skips table cells that are not numbers, checks --paper", "[cli]") {
+  TempDir t;
+  const std::string in = t.file("tri.xyz", grid_xyz(8));
+  const std::string paper = t.file("paper.tsv", "model\taxial\tradial\tL\ntri\t\xe2\x80\x93\tn/a\t1\n");
+  Run r = ptz("bench --runs 1 --paper " + quote(paper) + " --json-out " + quote(t.at("b.json")) + " " + quote(in));
+  CHECK(r.exit == 0);
+  const std::string json = slurp(t.at("b.json"));
+  CHECK(json.find("\"model\":\"tri\"") != std::string::npos);
+  CHECK(json.find("paper_axial_bpp") == std::string::npos);
+  Run again = ptz("bench --runs 1 --json-out " + quote(t.at("b.json")) + " " + quote(in));
+  CHECK(again.exit == 3);
+  CHECK(again.err.find("already exists") != std::string::npos);
+  CHECK(slurp(t.at("b.json")) == json);
+  CHECK(ptz("bench -f --runs 1 --json-out " + quote(t.at("b.json")) + " " + quote(in)).exit == 0);
+  CHECK(ptz("bench --paper " + quote(t.at("nope.tsv")) + " " + quote(in)).exit == 1);
+}
+
+TEST_CASE("cli: info --json keeps a failed file in its place, info -q prints only errors", "[cli]") {
+  TempDir t;
+  REQUIRE(ptz("encode -q " + quote(t.file("g.xyz", grid_xyz(6))) + " -o " + quote(t.at("g.ptz"))).exit == 0);
+  const std::string bad = t.file("bad.ptz", "not a ptz file");
+  const std::string json = ptz_stdout("info --json " + quote(bad) + " " + quote(t.at("g.ptz")));
+  const size_t failed = json.find("\"ok\":false"), good = json.find("\"ok\":true");
+  CHECK(failed != std::string::npos);
+  CHECK(good != std::string::npos);
+  CHECK(failed < good);
+  CHECK(json.find("bad magic") != std::string::npos);
+  CHECK(ptz_stdout("info -q " + quote(t.at("g.ptz"))).empty());
+  CHECK(ptz("info -q " + quote(bad)).exit == 2);
+}
+
+TEST_CASE("cli: an origin and step in JSON read back exactly", "[cli]") {
+  TempDir t;
+  const std::string in = t.file("utm.xyz", "512700.875 5403547.5 295.25\n512710.125 5403550.25 297.5\n512705 5403549 296\n");
+  REQUIRE(ptz("encode -q " + quote(in) + " -o " + quote(t.at("u.ptz"))).exit == 0);
+  const std::string json = ptz_stdout("info --json " + quote(t.at("u.ptz")));
+  CHECK(json.find("\"origin\":[512700.875,5403547.5,295.25]") != std::string::npos);
+}
+
+TEST_CASE("cli: outputs get the umask's permissions, and keep a replaced file's", "[cli]") {
+  TempDir t;
+  const std::string in = t.file("g.xyz", grid_xyz(6));
+  const std::string cmd = quote(PTZ_CLI) + " encode -q " + quote(in) + " -o " + quote(t.at("g.ptz"));
+  REQUIRE(std::system(("umask 027; " + cmd).c_str()) == 0);
+  struct stat st;
+  REQUIRE(::stat(t.at("g.ptz").c_str(), &st) == 0);
+  CHECK((st.st_mode & 0777) == 0640);
+  REQUIRE(::chmod(t.at("g.ptz").c_str(), 0600) == 0);
+  REQUIRE(std::system(("umask 022; " + cmd + " -f").c_str()) == 0);
+  REQUIRE(::stat(t.at("g.ptz").c_str(), &st) == 0);
+  CHECK((st.st_mode & 0777) == 0600);
+}
+
+TEST_CASE("cli: memory and point limits out of range, and unknown commands, are usage errors", "[cli]") {
+  TempDir t;
+  const std::string in = t.file("g.xyz", grid_xyz(6));
+  for (const char* limit : {"-5", "17592186044417", "99999999999999999999"}) {
+    INFO(limit);
+    CHECK(ptz("encode --max-memory " + std::string(limit) + " " + quote(in) + " -o " + quote(t.at("m.ptz"))).exit == 1);
+  }
+  CHECK_FALSE(exists(t.at("m.ptz")));
+  REQUIRE(ptz("encode -q " + quote(in) + " -o " + quote(t.at("g.ptz"))).exit == 0);
+  for (const char* limit : {"-1", "0"}) {
+    INFO(limit);
+    CHECK(ptz("decode --max-points " + std::string(limit) + " " + quote(t.at("g.ptz")) + " -o " + quote(t.at("g.ply"))).exit == 1);
+  }
+  Run unknown = ptz("frob " + quote(in));
+  CHECK(unknown.exit == 1);
+  CHECK(unknown.err.find("unknown command 'frob'") != std::string::npos);
+}
+
+TEST_CASE("cli: predictor shares add up to 100% with duplicates and several trees", "[cli]") {
+  TempDir t;
+  std::string xyz = grid_xyz(12) + grid_xyz(12);  // every point twice
+  for (int i = 0; i < 20; ++i) xyz += std::to_string(500 + 40 * i) + " 0 0\n";  // lone points: trees of their own
+  const std::string in = t.file("d.xyz", xyz);
+  const std::string json = ptz_stdout("encode --json -q " + quote(in) + " -o " + quote(t.at("d.ptz")));
+  std::string list = json.substr(json.find("\"predictors_percent\":[") + 22);
+  list = list.substr(0, list.find(']'));
+  double sum = 0;
+  for (size_t at = 0; at < list.size();) {
+    size_t end = list.find(',', at);
+    sum += std::stod(list.substr(at, end == std::string::npos ? std::string::npos : end - at));
+    at = end == std::string::npos ? list.size() : end + 1;
+  }
+  CHECK(sum == Approx(100.0).epsilon(1e-9));
 }
 
 TEST_CASE("cli: one point, one dropped point and one tree are said in the singular", "[cli]") {

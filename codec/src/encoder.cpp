@@ -510,7 +510,7 @@ Status encode_cloud(const double* xyz, size_t count, const EncodeOptions& opt, s
   const uint64_t per_point = kEncoderBytesPerPoint + (opt.effort >= 2 ? 100 : 0);
   if (opt.max_memory && uint64_t(count) * per_point > opt.max_memory)
     return Status::error("too many points for the memory limit: encoding " + std::to_string(count) +
-                         " points needs about " + std::to_string(uint64_t(count) * per_point >> 20) +
+                         " points needs about " + std::to_string((uint64_t(count) * per_point + (uint64_t(1) << 20) - 1) >> 20) +
                          " MiB, the limit is " + std::to_string(opt.max_memory >> 20) + " MiB");
   StageClock lap;
   EncodeStats st;
