@@ -12,6 +12,7 @@ packages=(
   chromium                                # browser end-to-end tests
   draco libcgal-demo                      # Draco side-by-side, demo scans
   brotli gzip time                        # baselines and peak memory in the benchmarks
+  strace                                  # a test that stops the tool mid-write (signal injection)
 )
 missing=()
 for p in "${packages[@]}"; do

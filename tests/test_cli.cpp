@@ -330,6 +330,26 @@ TEST_CASE("cli: outputs get the umask's permissions, and keep a replaced file's"
   CHECK((st.st_mode & 0777) == 0600);
 }
 
+// strace (scripts/setup.sh installs it) sends SIGINT as the tool calls fsync on its
+// temporary file: the very moment an interrupted run would leave it behind.
+TEST_CASE("cli: Ctrl-C while writing removes the temporary file and leaves no output", "[cli]") {
+  TempDir t;
+  const std::string in = t.file("g.xyz", grid_xyz(30));
+  REQUIRE(ptz("encode -q " + quote(in) + " -o " + quote(t.at("g.ptz"))).exit == 0);
+  for (const std::string command : {"encode -f " + quote(in) + " -o " + quote(t.at("again.ptz")),
+                                    "decode " + quote(t.at("g.ptz")) + " -o " + quote(t.at("g.ply"))}) {
+    INFO(command);
+    const std::string cmd = "strace -f -qq -o /dev/null -e trace=fsync -e inject=fsync:signal=SIGINT " + quote(PTZ_CLI) +
+                            " " + command + " 2>/dev/null";
+    const int status = std::system(cmd.c_str());
+    REQUIRE(WIFEXITED(status));
+    CHECK(WEXITSTATUS(status) == 130);  // stopped by SIGINT (strace exits 128 + signal)
+  }
+  for (const std::string& n : t.list()) CHECK(n.find(".tmp.") == std::string::npos);
+  CHECK_FALSE(exists(t.at("again.ptz")));
+  CHECK_FALSE(exists(t.at("g.ply")));
+}
+
 TEST_CASE("cli: memory and point limits out of range, and unknown commands, are usage errors", "[cli]") {
   TempDir t;
   const std::string in = t.file("g.xyz", grid_xyz(6));
