@@ -1,9 +1,10 @@
 include(Catch)
 file(GLOB PTZ_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 # The tool's allocator runs under every test, except with the sanitizers, whose
-# runtimes replace operator new themselves.
+# runtimes replace operator new themselves; nor can the tests that cap the address
+# space (test_api_limits.cpp) run under them, whose shadow memory takes terabytes.
 if(PTZ_SANITIZE)
-  list(FILTER PTZ_TEST_SOURCES EXCLUDE REGEX "test_huge_pages\\.cpp$")
+  list(FILTER PTZ_TEST_SOURCES EXCLUDE REGEX "test_(huge_pages|api_limits)\\.cpp$")
 else()
   list(APPEND PTZ_TEST_SOURCES ${CMAKE_SOURCE_DIR}/native/huge_pages.cpp)
 endif()

@@ -4,6 +4,8 @@
 
 #include <dirent.h>
 
+#include <array>
+#include <cmath>
 #include <cstring>
 #include <fstream>
 #include <random>
@@ -30,6 +32,75 @@ TEST_CASE("decoder: empty input is an error", "[hostile]") {
   ptz::Status s = ptz::decode(nullptr, 0, c);
   CHECK_FALSE(s.ok());
   CHECK(s.message.find("empty") != std::string::npos);
+}
+
+TEST_CASE("decoder: a null pointer with a size is an error, not a crash", "[hostile]") {
+  ptz::Cloud c;
+  ptz::Header h;
+  for (size_t size : {size_t(1), size_t(68), size_t(100)}) {
+    CHECK(ptz::decode(nullptr, size, c).message == "null data with a non-zero size");
+    CHECK(ptz::read_header(nullptr, size, h).message == "null data with a non-zero size");
+    CHECK(ptz::decode_chunks(nullptr, size, 0, 1, c).message == "null data with a non-zero size");
+  }
+}
+
+TEST_CASE("decoder and encoder: a failed call leaves header, stats and outputs reset", "[hostile]") {
+  const std::vector<uint8_t> good = sample_file(ptz::Coder::axial);
+  const std::vector<uint8_t> bad(good.begin(), good.begin() + 100);
+  ptz::Header h;
+  h.points = 42;
+  h.bits = 9;
+  CHECK_FALSE(ptz::read_header(bad.data(), bad.size(), h).ok());
+  CHECK(h.points == 0);
+  CHECK(h.bits == 0);
+  ptz::Cloud c;
+  ptz::DecodeStats ds;
+  ds.predictors = {5, 5, 5, 5};
+  CHECK_FALSE(ptz::decode(bad.data(), bad.size(), c, {}, &ds).ok());
+  CHECK(ds.predictors == (std::array<uint64_t, 4>{0, 0, 0, 0}));
+  // Damage behind a valid checksum: the walk fails part-way, its partial counts go.
+  std::vector<uint8_t> damaged = good;
+  bool failed_in_walk = false;
+  for (size_t i = 64 + 40 + 20; i < damaged.size() - 4 && !failed_in_walk; i += 7) {
+    damaged = good;
+    damaged[i] ^= 0x5a;
+    reseal(damaged);
+    ds.predictors = {5, 5, 5, 5};
+    if (!ptz::decode(damaged.data(), damaged.size(), c, {}, &ds).ok()) {
+      failed_in_walk = true;
+      CHECK(ds.predictors == (std::array<uint64_t, 4>{0, 0, 0, 0}));
+      CHECK(c.q.empty());
+    }
+  }
+  CHECK(failed_in_walk);
+  ptz::EncodeStats es;
+  es.points = 7;
+  std::vector<uint8_t> out{1, 2, 3};
+  const double nan_point[3] = {NAN, 0, 0};
+  CHECK_FALSE(ptz::encode(nan_point, 1, {}, out, &es).ok());
+  CHECK(es.points == 0);
+  CHECK(out.empty());
+}
+
+// A file of many copies of few points is short for its point count, so its output
+// is not reserved whole but grows as it decodes: the limit allows for the move.
+TEST_CASE("decoder: the memory limit counts the output's growth where it cannot be reserved", "[hostile]") {
+  Points copies;
+  for (int i = 0; i < 200000; ++i) copies.insert(copies.end(), {double(i % 3), 0.0, 0.0});
+  const std::vector<uint8_t> f = encode_or_fail(copies, ptz::Coder::axial);
+  ptz::Header h;
+  REQUIRE(ptz::read_header(f.data(), f.size(), h).ok());
+  REQUIRE(h.points == 200000);
+  REQUIRE(f.size() * 64 < h.points);  // not plausible from its size: grown, not reserved
+  const uint64_t need = h.points * 12 * 2 + 3 * h.unique_points;
+  ptz::DecodeLimits limits;
+  ptz::Cloud c;
+  limits.max_memory = need - 1;
+  CHECK(ptz::decode(f.data(), f.size(), c, limits).message == "decoding would need more memory than the limit");
+  limits.max_memory = need + 64 * 64;  // and the walk's first frames
+  REQUIRE(ptz::decode(f.data(), f.size(), c, limits).ok());
+  CHECK(c.size() == 200000);
+  CHECK(c.q.capacity() == c.q.size());  // grown to the output exactly, not past it
 }
 
 TEST_CASE("decoder: every truncation of a file is an error", "[hostile]") {
@@ -144,16 +215,19 @@ TEST_CASE("decoder: the memory limit holds the output up front and the walk's fr
     const std::vector<uint8_t> f = encode_or_fail(*p, ptz::Coder::axial);
     ptz::Header h;
     REQUIRE(ptz::read_header(f.data(), f.size(), h).ok());
-    const uint64_t output = h.points * 12 + h.unique_points;
+    // The points (12 bytes each), and the child symbols: a byte a vertex, in a vector
+    // that may double (no duplicates here, so the output is reserved whole).
+    const uint64_t output = h.points * 12 + 3 * h.unique_points;
     ptz::DecodeLimits limits;
     ptz::Cloud c;
     limits.max_memory = output - 1;  // not even the output
     ptz::Status s = ptz::decode(f.data(), f.size(), c, limits);
     CHECK_FALSE(s.ok());
     CHECK(s.message == "decoding would need more memory than the limit");
-    // The output and frames for a quarter of the vertices: enough for the sheet (its
-    // stack, grown by doubling, reaches 2,048 frames), not for the line (4,096).
-    limits.max_memory = output + h.unique_points / 4 * 64;
+    // The output and frames for 3/8 of the vertices: enough for the sheet (its stack,
+    // grown by doubling, reaches 2,048 frames, and holds 1,024 + 2,048 while it
+    // moves), not for the line (3,001 frames, 2,048 + 3,001 while they move).
+    limits.max_memory = output + h.unique_points * 3 / 8 * 64;
     s = ptz::decode(f.data(), f.size(), c, limits);
     if (p == &line) {
       CHECK_FALSE(s.ok());
@@ -163,8 +237,8 @@ TEST_CASE("decoder: the memory limit holds the output up front and the walk's fr
       CHECK(s.ok());
       CHECK(decoded_grid(c) == expected_grid(*p, c.header));
     }
-    // With room for a frame a vertex every tree decodes.
-    limits.max_memory = output + h.unique_points * 64 + 4096;
+    // With room for two frames a vertex (the stack and its move) every tree decodes.
+    limits.max_memory = output + 2 * h.unique_points * 64 + 4096;
     CHECK(ptz::decode(f.data(), f.size(), c, limits).ok());
   }
 }

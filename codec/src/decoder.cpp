@@ -8,6 +8,7 @@
 #include <memory>
 #include <new>
 #include <stdexcept>
+#include <system_error>
 
 #include "chunk_models.h"
 #include "container.h"
@@ -29,14 +30,15 @@ struct Frame {
 class ChunkDecoder {
  public:
   ChunkDecoder(const ChunkEntry& c, const uint8_t* payload, Coder coder, ContextSet contexts, int bits,
-               std::vector<uint32_t>& out, uint64_t stack_bytes, DecodeStats* stats)
-      : chunk_(c), coder_(coder), maxq_((int64_t(1) << bits) - 1), bits_(bits), out_(out),
+               std::vector<uint32_t>& out, size_t out_limit, uint64_t stack_bytes, DecodeStats* stats)
+      : chunk_(c), coder_(coder), maxq_((int64_t(1) << bits) - 1), bits_(bits), out_(out), out_limit_(out_limit),
         stack_frames_(stack_bytes / sizeof(Frame)), stats_(stats),
         tree_(payload, c.tree_bytes),
         geom_(payload + c.tree_bytes, c.geometry_bytes),
         has_dups_(c.points != c.unique_points), m_(contexts) {
     // The duplicate stream is empty, and never read, when the chunk has no duplicates.
     if (has_dups_) dup_ = RangeDecoder(payload + c.tree_bytes + c.geometry_bytes, c.duplicate_bytes);
+    room_ = out_.capacity() - out_.size();
   }
 
   Status run() {
@@ -85,10 +87,21 @@ class ChunkDecoder {
     ++unique_;
     if (uint64_t(extra) + 1 > chunk_.points - emitted_) return false;
     emitted_ += uint64_t(extra) + 1;
+    // Grown here, never past what the range decodes to (out_limit_), rather than by
+    // push_back's doubling, which could take twice that and more (decode_range
+    // allows for one such growth where it could not reserve the whole output).
+    const size_t values = 3 * (size_t(extra) + 1);
+    if (values > room_) grow_output(out_.size() + values);
+    room_ -= values;
     for (uint32_t i = 0; i <= extra; ++i) {
       out_.push_back(uint32_t(p.x)); out_.push_back(uint32_t(p.y)); out_.push_back(uint32_t(p.z));
     }
     return true;
+  }
+
+  PTZ_INLINE void grow_output(size_t need) {
+    out_.reserve(std::min(std::max(need, 2 * out_.capacity()), std::max(need, out_limit_)));
+    room_ = out_.capacity() - out_.size();
   }
 
   // Reads one child list; every symbol promises a vertex, so the list is bounded
@@ -155,7 +168,9 @@ class ChunkDecoder {
         // A tree as deep as this needs more memory than the caller allows (checked here,
         // as the walk gets there, rather than up front for the worst case, a tree that
         // is a single path: real trees are far shallower).
-        if (grown > stack_frames_) return Status::error("decoding would need more memory than the limit");
+        // While the frames move, the old and the new array are both there.
+        if (stack_.size() + grown > stack_frames_) return Status::error("decoding would need more memory than the limit");
+        stack_.reserve(grown);  // exactly that many (resize alone may take twice the old size)
         stack_.resize(grown);
         frames = stack_.data();
         continue;  // f was invalidated; take it again
@@ -185,6 +200,8 @@ class ChunkDecoder {
   int64_t maxq_;
   int bits_;
   std::vector<uint32_t>& out_;
+  size_t out_limit_;       // out_'s size once the whole range is decoded
+  size_t room_ = 0;        // out_'s capacity not yet used (a counter: cheaper per point than asking out_)
   uint64_t stack_frames_;  // most frames the walk may hold
   DecodeStats* stats_;
   RangeDecoder tree_, geom_;
@@ -201,8 +218,8 @@ class ChunkDecoder {
 // The models are large (about 140 KB): they are kept off the stack, which is small in
 // WebAssembly builds.
 Status decode_chunk(const ChunkEntry& c, const uint8_t* payload, const Header& h, std::vector<uint32_t>& q,
-                    uint64_t stack_bytes, DecodeStats* stats) {
-  auto dec = std::make_unique<ChunkDecoder>(c, payload, h.coder, h.contexts, h.bits, q, stack_bytes, stats);
+                    size_t q_limit, uint64_t stack_bytes, DecodeStats* stats) {
+  auto dec = std::make_unique<ChunkDecoder>(c, payload, h.coder, h.contexts, h.bits, q, q_limit, stack_bytes, stats);
   return dec->run();
 }
 
@@ -210,8 +227,11 @@ Status decode_chunk(const ChunkEntry& c, const uint8_t* payload, const Header& h
 // Chunks [first, first + n) each into a buffer of its own, on up to `threads`
 // threads, then all of them into `q` in chunk order; the first failing chunk's error
 // is the result.
+// `no_threads` is set, with nothing decoded, when the threads could not be started:
+// the caller then decodes the chunks one at a time, which needs none.
 Status decode_chunks_in_parallel(const FileLayout& layout, const std::vector<const uint8_t*>& start, size_t first,
-                                 size_t n, int threads, std::vector<uint32_t>& q, DecodeStats* stats) {
+                                 size_t n, int threads, std::vector<uint32_t>& q, DecodeStats* stats, bool& no_threads) {
+  no_threads = false;
   std::vector<std::vector<uint32_t>> parts(n);
   std::vector<Status> status(n, Status::success());
   std::vector<DecodeStats> part_stats(n);
@@ -224,11 +244,14 @@ Status decode_chunks_in_parallel(const FileLayout& layout, const std::vector<con
       parts[i].reserve(size_t(std::min<uint64_t>(c.points, c.stream_bytes() * 64)) * 3);
       // Unbounded frames: this path is taken only when every chunk's deepest possible
       // walk fits beside the output twice (decode_chunks), so no limit can be reached.
-      status[i] = decode_chunk(c, start[first + i], layout.header, parts[i], UINT64_MAX,
+      status[i] = decode_chunk(c, start[first + i], layout.header, parts[i], size_t(c.points) * 3, UINT64_MAX,
                                stats ? &part_stats[i] : nullptr);
     });
   } catch (const std::bad_alloc&) {
     return Status::error("out of memory while decoding");
+  } catch (const std::system_error&) {  // a thread that could not start (std::async)
+    no_threads = true;
+    return Status::success();
   } catch (const std::exception& e) {
     return Status::error(std::string("could not decode on threads: ") + e.what());
   }
@@ -249,8 +272,8 @@ Status decode_chunks_in_parallel(const FileLayout& layout, const std::vector<con
 // vertex, so that threads never fail where one thread would not; otherwise one at a
 // time, each walk's frames in what the limit leaves beside the output.
 Status decode_chunks(const FileLayout& layout, const uint8_t* payload, size_t first, size_t n, uint64_t points,
-                     uint64_t unique, const DecodeLimits& limits, std::vector<uint32_t>& q, DecodeStats* stats) {
-  const uint64_t output = points * 12 + unique;  // the points, and a child symbol a vertex at most
+                     [[maybe_unused]] uint64_t unique, uint64_t output, const DecodeLimits& limits,
+                     std::vector<uint32_t>& q, DecodeStats* stats) {
   std::vector<const uint8_t*> start;  // each chunk's payload
   for (const ChunkEntry& c : layout.chunks) {
     start.push_back(payload);
@@ -258,11 +281,15 @@ Status decode_chunks(const FileLayout& layout, const uint8_t* payload, size_t fi
   }
 #ifndef __EMSCRIPTEN__
   if (n > 1 && limits.threads > 1 && limits.max_memory / 2 >= output &&
-      (limits.max_memory - 2 * output) / sizeof(Frame) >= unique)
-    return decode_chunks_in_parallel(layout, start, first, n, limits.threads, q, stats);
+      (limits.max_memory - 2 * output) / sizeof(Frame) >= unique) {
+    bool no_threads = false;
+    Status s = decode_chunks_in_parallel(layout, start, first, n, limits.threads, q, stats, no_threads);
+    if (!no_threads) return s;
+  }
 #endif
   for (size_t i = first; i < first + n; ++i)
-    if (Status s = decode_chunk(layout.chunks[i], start[i], layout.header, q, limits.max_memory - output, stats);
+    if (Status s = decode_chunk(layout.chunks[i], start[i], layout.header, q, size_t(points) * 3,
+                                limits.max_memory - output, stats);
         !s.ok())
       return s;
   return Status::success();
@@ -271,6 +298,8 @@ Status decode_chunks(const FileLayout& layout, const uint8_t* payload, size_t fi
 }  // namespace
 
 Status read_header(const uint8_t* data, size_t size, Header& out) {
+  out = Header{};
+  if (!data && size) return Status::error("null data with a non-zero size");
   FileLayout layout;
   Status s = read_container(data, size, layout);
   if (s.ok()) out = layout.header;
@@ -295,17 +324,22 @@ Status decode_range(const uint8_t* data, size_t size, const FileLayout& layout, 
   if (points > limits.max_points)
     return Status::error("file holds " + std::to_string(points) + " points, more than the limit of " +
                          std::to_string(limits.max_points));
-  // The output up front (and a child symbol a vertex, at most); the walk's frames are
-  // checked as it grows (ChunkDecoder).
-  if (points > limits.max_memory / 12 || points * 12 + unique > limits.max_memory)  // (no overflow: unique <= points)
-    return Status::error("decoding would need more memory than the limit");
   // The header's count is not trusted with memory: reserve only what the file's
   // size makes plausible (a point costs well over 1/64 of a byte unless it is a
   // duplicate) and let the vector grow with the points actually decoded, so a
-  // short file that claims many points fails before it allocates much.
-  q.reserve(size_t(std::min<uint64_t>(points, uint64_t(size) * 64)) * 3);
-  if (stats) *stats = DecodeStats{};
-  if (Status s = decode_chunks(layout, data + layout.payload_offset, first, count, points, unique, limits, q, stats);
+  // short file that claims many points fails before it allocates much.  Where that
+  // is less than the whole output (many duplicates), growing it holds the old and
+  // the new array for a moment: up to twice the output.
+  const uint64_t plausible = std::min<uint64_t>(points, uint64_t(size) * 64);
+  // The output up front, then the child symbols (a byte a vertex, at most, in a
+  // vector that may double); the walk's frames are checked as it grows (ChunkDecoder).
+  const uint64_t copies = plausible < points ? 2 : 1;
+  if (points > limits.max_memory / 12 / copies || points * 12 * copies + 3 * unique > limits.max_memory)  // unique <= points
+    return Status::error("decoding would need more memory than the limit");
+  const uint64_t output = points * 12 * copies + 3 * unique;
+  q.reserve(size_t(plausible) * 3);
+  if (Status s = decode_chunks(layout, data + layout.payload_offset, first, count, points, unique, output, limits, q,
+                               stats);
       !s.ok())
     return s;
   out.header = layout.header;
@@ -322,10 +356,30 @@ Status decode_file(const uint8_t* data, size_t size, uint32_t first, uint32_t co
   q.swap(out.q);
   q.clear();
   out = Cloud{};
-  FileLayout layout;
-  if (Status s = read_container(data, size, layout); !s.ok()) return s;
-  if (whole) count = uint32_t(layout.chunks.size());
-  return decode_range(data, size, layout, first, count, q, out, limits, stats);
+  if (stats) *stats = DecodeStats{};
+  if (!data && size) return Status::error("null data with a non-zero size");
+  auto run = [&]() -> Status {
+    FileLayout layout;
+    if (Status s = read_container(data, size, layout); !s.ok()) return s;
+    if (whole) count = uint32_t(layout.chunks.size());
+    return decode_range(data, size, layout, first, count, q, out, limits, stats);
+  };
+  Status s = Status::success();
+#if defined(__cpp_exceptions)
+  // No exception leaves the library: memory running out inside the limits (a
+  // process's own cap) is an error like any other.  (Built without exceptions, as
+  // for WebAssembly, an allocation that fails aborts.)
+  try {
+    s = run();
+  } catch (const std::bad_alloc&) {
+    out = Cloud{};
+    s = Status::error("out of memory");  // short enough to need no allocation
+  }
+#else
+  s = run();
+#endif
+  if (!s.ok() && stats) *stats = DecodeStats{};  // no partial counts on failure
+  return s;
 }
 
 }  // namespace

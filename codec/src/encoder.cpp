@@ -4,6 +4,7 @@
 //   -> B/L/R/F/T, geometry and duplicate streams -> container.
 #include <algorithm>
 #include <chrono>
+#include <system_error>
 #include <cmath>
 #include <cstdint>
 #include <memory>
@@ -492,6 +493,13 @@ std::vector<UniquePoints> split_into_slabs(const UniquePoints& u, size_t count, 
   return slabs;
 }
 
+// "640 bytes", "12 KiB", "35 MiB": rounded up, so a need never reads as the limit.
+std::string memory_text(uint64_t bytes) {
+  if (bytes < 1024) return std::to_string(bytes) + " bytes";
+  if (bytes < (uint64_t(1) << 20)) return std::to_string((bytes + 1023) >> 10) + " KiB";
+  return std::to_string((bytes + (uint64_t(1) << 20) - 1) >> 20) + " MiB";
+}
+
 }  // namespace
 
 const char* tree_cost_name(size_t i) { return i < kTreeCosts ? kTreeCostList[i].name : nullptr; }
@@ -508,10 +516,12 @@ Status encode_cloud(const double* xyz, size_t count, const EncodeOptions& opt, s
   // Effort 2 keeps the neighbour graph and one finished candidate while it tries
   // the other trees (measured: about 65 bytes per point more).
   const uint64_t per_point = kEncoderBytesPerPoint + (opt.effort >= 2 ? 100 : 0);
-  if (opt.max_memory && uint64_t(count) * per_point > opt.max_memory)
+  const uint64_t per_chunk_limit = opt.chunk_points ? opt.chunk_points : kDefaultChunkPoints;
+  const int bits_asked = opt.bits >= kMinBits && opt.bits <= kMaxBits ? opt.bits : kMinBits;  // make_grid checks it
+  const uint64_t need = uint64_t(count) * per_point + (count > per_chunk_limit ? uint64_t(8) << bits_asked : 0);
+  if (opt.max_memory && need > opt.max_memory)
     return Status::error("too many points for the memory limit: encoding " + std::to_string(count) +
-                         " points needs about " + std::to_string((uint64_t(count) * per_point + (uint64_t(1) << 20) - 1) >> 20) +
-                         " MiB, the limit is " + std::to_string(opt.max_memory >> 20) + " MiB");
+                         " points needs about " + memory_text(need) + ", the limit is " + memory_text(opt.max_memory));
   StageClock lap;
   EncodeStats st;
   Grid grid;
@@ -612,11 +622,32 @@ Status encode_cloud(const double* xyz, size_t count, const EncodeOptions& opt, s
 // The encoder is native only, so it may use exceptions inside; none crosses the API.
 Status encode(const double* xyz, size_t count, const EncodeOptions& opt, std::vector<uint8_t>& out,
               EncodeStats* stats) {
+  if (stats) *stats = EncodeStats{};  // what a failed call leaves
   try {
-    return encode_cloud(xyz, count, opt, out, stats);
+    try {
+      return encode_cloud(xyz, count, opt, out, stats);
+    } catch (const std::system_error&) {
+      // A helper thread that could not start (std::async): the same file on this
+      // thread alone, as the bytes do not depend on the thread count.
+      if (opt.threads <= 1) throw;
+      EncodeOptions one = opt;
+      one.threads = 1;
+      out.clear();
+      if (stats) *stats = EncodeStats{};
+      return encode_cloud(xyz, count, one, out, stats);
+    }
   } catch (const std::bad_alloc&) {
     out.clear();
-    return Status::error("out of memory while encoding " + std::to_string(count) + " points");
+    if (stats) *stats = EncodeStats{};
+    try {
+      return Status::error("out of memory while encoding " + std::to_string(count) + " points");
+    } catch (const std::bad_alloc&) {
+      return Status::error("out of memory");  // short enough to need no allocation
+    }
+  } catch (const std::exception& e) {
+    out.clear();
+    if (stats) *stats = EncodeStats{};
+    return Status::error(std::string("encoding failed: ") + e.what());
   }
 }
 

@@ -1,14 +1,19 @@
 // ptz — spanning-tree point-cloud codec (Merry, Marais & Gain 2006).
 //
 // This is the one public header of the codec library.  The library does no file
-// I/O, starts no threads and throws no exceptions across this API: every call
-// returns a Status, and a failed call leaves its output empty.  The same sources
-// build natively and with Emscripten.
+// I/O, starts threads only where asked to (EncodeOptions::threads,
+// DecodeLimits::threads; a value below 1 means 1) and throws no exceptions across
+// this API: every call returns a Status (memory running out, or a thread that
+// cannot start, included: the work then goes on one thread), and a failed call
+// leaves its outputs empty: the file or cloud cleared, the header and the stats
+// reset.  The same sources build natively and with Emscripten (built without
+// exceptions there, so an allocation that fails aborts instead).
 //
-// Contract on untrusted input: decode() and read_header() accept any bytes.  They
-// never read outside [data, data + size), never allocate more than the limits
-// allow, and stop with an error on a wrong checksum, a truncated stream or a
-// stream that describes impossible points.
+// Contract on untrusted input: decode(), decode_chunks() and read_header() accept
+// any bytes (`data` may be null only with a size of 0).  They never read outside
+// [data, data + size), never allocate more than the limits allow (DecodeLimits says
+// what is counted), and stop with an error on a wrong checksum, a truncated stream
+// or a stream that describes impossible points.
 //
 // Point order is not preserved: decoded points come out in spanning-tree order.
 // The multiset of quantised points is preserved exactly, duplicates included.
@@ -46,16 +51,21 @@ struct EncodeOptions {
   int bits = 12;                      // bits per coordinate, kMinBits..kMaxBits
   Coder coder = Coder::automatic;     // automatic: encode both, keep the smaller
   // Refuse, before allocating, clouds whose encoding would need more than this
-  // many bytes (0: no limit).  The estimate is kEncoderBytesPerPoint per point.
+  // many bytes (0: no limit).  The estimate is kEncoderBytesPerPoint per point (100
+  // more at effort 2), and 8 x 2^bits bytes more for a cloud of more than
+  // chunk_points points (the table that places the cuts); a fixed part of about
+  // 0.6 MB (models, tables) is not counted.
   uint64_t max_memory = 0;
   // Threads the encoder may use for its candidate encodings (1: none started).
   int threads = 1;
   // 1: one spanning tree.  2: five tree costs, the smallest file kept (about 3x the
   // encoding time, 0-7% smaller; the decoder is unaffected).
   int effort = 1;
-  // Most unique points per chunk (0: kDefaultChunkPoints).  A larger cloud is cut
-  // into slabs across its longest axis, each an independent chunk, which the
-  // encoder and the decoder can work on in parallel.
+  // About this many unique points per chunk (0: kDefaultChunkPoints).  A larger
+  // cloud is cut into slabs across its longest axis, each an independent chunk,
+  // which the encoder and the decoder can work on in parallel.  Points that share
+  // a grid coordinate on that axis stay in one slab, so a chunk may hold more than
+  // this (a grid's whole row), and there are never more than kMaxChunks chunks.
   uint64_t chunk_points = 0;
 };
 
@@ -85,7 +95,9 @@ struct EncodeStats {
   Coder coder = Coder::axial;   // the coder that was kept
   ContextSet contexts = ContextSet::simple;
   size_t tree_bytes = 0, geometry_bytes = 0, duplicate_bytes = 0, total_bytes = 0;
-  size_t axial_bytes = 0, radial_bytes = 0;  // file size with each coder (0 = not tried)
+  // File size with each coder: 0 for one not tried on the whole file (a file of
+  // several chunks tries both on its first chunk only, and the kept one on all).
+  size_t axial_bytes = 0, radial_bytes = 0;
   // How many chunks kept the spanning tree of each edge cost, by its place in effort
   // 2's list, whose names tree_cost_name() gives: 0 the paper's cost with the
   // lateral credit (effort 1's only cost), 1 that with a base credit, 2 and 3
@@ -99,7 +111,9 @@ struct EncodeStats {
 };
 
 // Encodes `count` points given as interleaved x,y,z doubles.  All coordinates must
-// be finite.  `out` receives the complete .ptz file.
+// be finite and their bounding box no smaller than about 1e-300 x (2^bits - 1) on
+// its longest side, unless all points are equal (a smaller step could not be
+// multiplied back exactly).  `out` receives the complete .ptz file.
 Status encode(const double* xyz, size_t count, const EncodeOptions& options,
               std::vector<uint8_t>& out, EncodeStats* stats = nullptr);
 
@@ -121,9 +135,15 @@ struct Header {
 
 struct DecodeLimits {
   uint64_t max_points = uint64_t(1) << 28;   // 268M points
-  // Bytes the decoder may allocate: the output (12 a point) is checked before
-  // decoding, the walk's stack (64 bytes a level of the tree) as the walk deepens;
-  // real trees need a level for 1-35% of their vertices, a single path one for each.
+  // Bytes the decoder may allocate.  Checked before decoding: the output, 12 bytes a
+  // point (24 where the file's size does not make its point count plausible, e.g.
+  // very many duplicates, as the output then grows while decoding), and 3 bytes a
+  // vertex for the child symbols.  Checked as the walk deepens: its stack, 64 bytes
+  // a level of the tree, and twice that while it grows; real trees need a level for
+  // 1-35% of their vertices, a single path one for each.  Not counted: about 150 KB
+  // of coder state per chunk being decoded, and the radial coder's tables of grid
+  // vectors, built once per process as files need them (at most about 3.6 MB) and
+  // kept for later decodes.
   uint64_t max_memory = uint64_t(4) << 30;
   // Chunks decoded at once, on threads of their own (1: none started).  The points
   // come out in the same order whatever the number.  On threads the output needs
@@ -152,7 +172,9 @@ Status decode(const uint8_t* data, size_t size, Cloud& out,
 
 // Decodes chunks [first, first + count) only, for a caller that spreads a file's
 // chunks over workers of its own (the page's Web Workers, which share no memory).
-// The whole file is checked as decode() checks it; `out.header` is the file's
+// The container (header, chunk table, sizes, checksum) is checked as decode()
+// checks it; the other chunks' streams are not decoded, so damage there behind a
+// valid checksum is found only by the call that decodes them.  `out.header` is the file's
 // header, `out.q` the points of those chunks in the order decode() gives them, so
 // the ranges of a partition of the chunks, concatenated in order, are decode()'s
 // output.  The limits apply to those chunks' points.  A range outside the file's
