@@ -134,7 +134,14 @@ int run_bench(const BenchArgs& a) {
     return kIoError;
   }
   PaperTable paper;
-  if (!a.paper_table.empty()) paper = read_paper(a.paper_table);
+  if (!a.paper_table.empty()) {
+    // A table that cannot be read is an I/O error, as for every other input.
+    if (std::string why = unreadable(a.paper_table); !why.empty()) {
+      std::fprintf(stderr, "ptz: %s\n", why.c_str());
+      return kIoError;
+    }
+    paper = read_paper(a.paper_table);
+  }
   std::vector<Row> rows;
   int exit = kOk;
   for (const std::string& path : a.inputs) {
@@ -150,7 +157,8 @@ int run_bench(const BenchArgs& a) {
   }
   std::printf("Bits per point at %d bits per coordinate (file size x 8 / points); paper = Merry et al. Tables 1-2;\n"
               "B/L/R/F (%% of the points coded with a predictor) and corr (mean correction length) are those of the\n"
-              "smaller of the two files; each total also counts the file's header and chunk table.\n\n", a.bits);
+              "smaller of the two files; geom is the geometry and duplicate streams together, and each total also\n"
+              "counts the file's header and chunk table.\n\n", a.bits);
   std::printf("| model | points | L | B/L/R/F %% | corr | axial tree+geom=total | radial tree+geom=total | ptz best | paper axial | paper radial | paper L | paper tree/geom | encode Mpt/s | decode Mpt/s |\n");
   std::printf("|---|---:|---:|---|---:|---|---|---:|---:|---:|---:|---|---:|---:|\n");
   for (const Row& r : rows) {

@@ -34,7 +34,7 @@ int main(int argc, char** argv) {
   EncodeArgs enc;
   std::map<std::string, ptz::Coder> coders{
       {"auto", ptz::Coder::automatic}, {"axial", ptz::Coder::axial}, {"radial", ptz::Coder::radial}};
-  CLI::App* e = app.add_subcommand("encode", "Encode point files (PLY, PCD, XYZ/PTS, OBJ, OFF) to .ptz");
+  CLI::App* e = app.add_subcommand("encode", "Encode point files (PLY, PCD, XYZ/PTS/TXT/CSV/ASC, OBJ, OFF) to .ptz");
   e->add_option("inputs", enc.inputs, "Input files ('-' for standard input)")->required();
   auto* out_opt = e->add_option("-o,--output", enc.output, "Output file (one input only; '-' for standard output)");
   e->add_option("-d,--directory", enc.directory, "Output folder (one NAME.ptz per input)")->excludes(out_opt);
@@ -87,8 +87,7 @@ int main(int argc, char** argv) {
   BenchArgs ben;
   CLI::App* b = app.add_subcommand("bench", "Measure bits per point and speed on point files");
   b->add_option("inputs", ben.inputs, "Input point files")->required();
-  b->add_option("--paper", ben.paper_table, "The paper's Table 1/2 as TSV, printed beside the results")
-      ->check(CLI::ExistingFile);
+  b->add_option("--paper", ben.paper_table, "The paper's Table 1/2 as TSV, printed beside the results");
   b->add_option("--json-out", ben.json_output, "Also write the results as JSON to this file");
   b->add_flag("-f,--force", ben.force, "Overwrite an existing --json-out file");
   b->add_option("-b,--bits", ben.bits, "Bits per coordinate")->check(CLI::Range(ptz::kMinBits, ptz::kMaxBits));

@@ -291,7 +291,9 @@ TEST_CASE("cli: bench refuses to clobber its JSON, skips table cells that are no
   CHECK(again.err.find("already exists") != std::string::npos);
   CHECK(slurp(t.at("b.json")) == json);
   CHECK(ptz("bench -f --runs 1 --json-out " + quote(t.at("b.json")) + " " + quote(in)).exit == 0);
-  CHECK(ptz("bench --paper " + quote(t.at("nope.tsv")) + " " + quote(in)).exit == 1);
+  Run nopaper = ptz("bench --paper " + quote(t.at("nope.tsv")) + " " + quote(in));
+  CHECK(nopaper.exit == 3);  // cannot be read: I/O, as every other input
+  CHECK(nopaper.err.find("nope.tsv") != std::string::npos);
 }
 
 TEST_CASE("cli: info --json keeps a failed file in its place, info -q prints only errors", "[cli]") {
