@@ -118,7 +118,13 @@ bool write_file_atomic(const std::string& path, const std::vector<uint8_t>& data
     }
     return true;
   }
+  // NAME.tmp.XXXXXX beside the output; for a name too long to take the suffix
+  // (a file name holds at most NAME_MAX bytes), a short hidden one in its folder.
   std::string tmp = path + ".tmp.XXXXXX";
+  if (base_name(path).size() + 11 > NAME_MAX) {
+    const size_t slash = path.find_last_of('/');
+    tmp = (slash == std::string::npos ? std::string() : path.substr(0, slash + 1)) + ".ptz.tmp.XXXXXX";
+  }
   std::vector<char> name(tmp.begin(), tmp.end());
   name.push_back('\0');
   int fd = mkstemp(name.data());

@@ -352,6 +352,16 @@ TEST_CASE("cli: Ctrl-C while writing removes the temporary file and leaves no ou
   CHECK_FALSE(exists(t.at("g.ply")));
 }
 
+TEST_CASE("cli: an output name of the longest length a file can have is written", "[cli]") {
+  TempDir t;
+  const std::string in = t.file("g.xyz", grid_xyz(6));
+  const std::string name = std::string(255 - 4, 'n') + ".ptz";  // NAME_MAX bytes: no room for .tmp.XXXXXX
+  Run r = ptz("encode " + quote(in) + " -o " + quote(t.at(name)));
+  CHECK(r.exit == 0);
+  CHECK(exists(t.at(name)));
+  for (const std::string& n : t.list()) CHECK(n.find(".tmp.") == std::string::npos);
+}
+
 TEST_CASE("cli: memory and point limits out of range, and unknown commands, are usage errors", "[cli]") {
   TempDir t;
   const std::string in = t.file("g.xyz", grid_xyz(6));
