@@ -38,7 +38,6 @@ void decode_one(const DecodeArgs& a, Job& job) {
     }
   std::vector<uint8_t> bytes;
   std::string err;
-  if (std::string why = unreadable(job.input); !why.empty()) { job.exit = kIoError; job.error = why; return; }
   if (!read_file(job.input, bytes, err)) { job.exit = kIoError; job.error = err; return; }
   // With --runs N the file is decoded N times in this process and the median time
   // reported, so one-off set-up (page faults, the radial shells) does not count.

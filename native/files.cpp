@@ -98,16 +98,13 @@ bool read_file(const std::string& path, std::vector<uint8_t>& out, std::string& 
 }
 
 namespace {
-// The umask, read once (reading it means setting it, so not from several threads).
-mode_t process_umask() {
-  static const mode_t mask = [] {
-    const mode_t m = ::umask(022);
-    ::umask(m);
-    return m;
-  }();
-  return mask;
-}
-[[maybe_unused]] const mode_t kUmaskAtStart = process_umask();  // before any job thread starts
+// The umask, read once before main (reading it means setting it, which must not
+// race with the batch's job threads).
+const mode_t kUmask = [] {
+  const mode_t m = ::umask(022);
+  ::umask(m);
+  return m;
+}();
 }  // namespace
 
 bool write_file_atomic(const std::string& path, const std::vector<uint8_t>& data, std::string& error) {
@@ -142,7 +139,7 @@ bool write_file_atomic(const std::string& path, const std::vector<uint8_t>& data
   // mkstemp makes the file 0600: give it what a new file would get (0666 less the
   // umask), or, when it replaces a file (-f), that file's permissions.
   struct stat old;
-  ::chmod(name.data(), ::stat(path.c_str(), &old) == 0 ? (old.st_mode & 07777) : (0666 & ~process_umask()));
+  ::chmod(name.data(), ::stat(path.c_str(), &old) == 0 ? (old.st_mode & 07777) : (0666 & ~kUmask));
   if (!ok || std::rename(name.data(), path.c_str()) != 0) {
     if (ok) saved = errno;
     ::unlink(name.data());

@@ -1,5 +1,6 @@
 // ptz: encode point clouds to .ptz, decode them to PLY, inspect and benchmark them.
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cctype>
 #include <cstdio>
 #include <map>
@@ -19,14 +20,6 @@ void add_verbosity(CLI::App* app, Verbosity& v, bool json) {
 
 int main(int argc, char** argv) {
   remove_temporaries_on_signals();  // Ctrl-C leaves no NAME.tmp.XXXXXX behind
-  // An unknown command is said as such (CLI11 would only say one is required).
-  if (argc > 1 && argv[1][0] != '-') {
-    const std::string command = argv[1];
-    if (command != "encode" && command != "decode" && command != "info" && command != "bench") {
-      std::fprintf(stderr, "ptz: unknown command '%s' (encode, decode, info or bench; see ptz --help)\n", command.c_str());
-      return kUsage;
-    }
-  }
   CLI::App app{"ptz: spanning-tree compression of dense point clouds (Merry, Marais & Gain)"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "ptz 1.0.0 (format version 1)");
@@ -95,6 +88,13 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, 100));
   b->add_flag("-v,--verbose", ben.say.verbose, "Say each file as it is measured");
 
+  // An unknown command is said as such (CLI11 would only say one is required).
+  const std::vector<const CLI::App*> commands{e, d, i, b};
+  if (argc > 1 && argv[1][0] != '-' &&
+      std::none_of(commands.begin(), commands.end(), [&](const CLI::App* c) { return c->get_name() == argv[1]; })) {
+    std::fprintf(stderr, "ptz: unknown command '%s' (encode, decode, info or bench; see ptz --help)\n", argv[1]);
+    return kUsage;
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& err) {

@@ -236,7 +236,7 @@ class PTZLoader extends Loader {
     worker._taskLoad -= worker._taskCosts[taskID] || 0;
     delete worker._callbacks[taskID];
     delete worker._taskCosts[taskID];
-    if (worker._retired && Object.keys(worker._taskCosts).length === 0) {
+    if (this._retiredWorkers.has(worker) && Object.keys(worker._taskCosts).length === 0) {
       worker.terminate();
       this._retiredWorkers.delete(worker);
     }
@@ -245,7 +245,6 @@ class PTZLoader extends Loader {
   // Takes the workers out of the pool; each stops once its tasks are done.
   _retireWorkers() {
     for (const worker of this.workerPool) {
-      worker._retired = true;
       if (Object.keys(worker._taskCosts).length === 0) worker.terminate();
       else this._retiredWorkers.add(worker);
     }

@@ -26,10 +26,7 @@ let renderer;
 try {
   renderer = new THREE.WebGLRenderer({ canvas, antialias: false, preserveDrawingBuffer: true });
 } catch (e) {
-  const el = $('error');
-  el.textContent = `This browser cannot draw WebGL here: ${e && e.message || e}`;
-  el.classList.add('shown');
-  document.body.classList.add('has-error');
+  showError(`This browser cannot draw WebGL here: ${e && e.message || e}`);  // a hoisted declaration below
   document.title = 'error';
   throw e;
 }

@@ -61,6 +61,7 @@ static Status checksum_error(const uint8_t* data, size_t size, uint32_t nchunks)
 
 Status read_container(const uint8_t* data, size_t size, FileLayout& L) {
   if (size == 0) return Status::error("empty input: not a .ptz file");
+  if (!data) return Status::error("null data with a non-zero size");
   if (size < 4 || std::memcmp(data, kMagic, 4) != 0) return Status::error("not a .ptz file (bad magic)");
   ByteReader r(data, size);
   r.take(4);

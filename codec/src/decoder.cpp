@@ -299,7 +299,6 @@ Status decode_chunks(const FileLayout& layout, const uint8_t* payload, size_t fi
 
 Status read_header(const uint8_t* data, size_t size, Header& out) {
   out = Header{};
-  if (!data && size) return Status::error("null data with a non-zero size");
   FileLayout layout;
   Status s = read_container(data, size, layout);
   if (s.ok()) out = layout.header;
@@ -357,7 +356,6 @@ Status decode_file(const uint8_t* data, size_t size, uint32_t first, uint32_t co
   q.clear();
   out = Cloud{};
   if (stats) *stats = DecodeStats{};
-  if (!data && size) return Status::error("null data with a non-zero size");
   auto run = [&]() -> Status {
     FileLayout layout;
     if (Status s = read_container(data, size, layout); !s.ok()) return s;

@@ -4,11 +4,11 @@
 //   -> B/L/R/F/T, geometry and duplicate streams -> container.
 #include <algorithm>
 #include <chrono>
-#include <system_error>
 #include <cmath>
 #include <cstdint>
 #include <memory>
 #include <new>
+#include <system_error>
 
 #include "chunk_models.h"
 #include "container.h"
@@ -516,9 +516,9 @@ Status encode_cloud(const double* xyz, size_t count, const EncodeOptions& opt, s
   // Effort 2 keeps the neighbour graph and one finished candidate while it tries
   // the other trees (measured: about 65 bytes per point more).
   const uint64_t per_point = kEncoderBytesPerPoint + (opt.effort >= 2 ? 100 : 0);
-  const uint64_t per_chunk_limit = opt.chunk_points ? opt.chunk_points : kDefaultChunkPoints;
+  const uint64_t per_chunk = opt.chunk_points ? opt.chunk_points : kDefaultChunkPoints;
   const int bits_asked = opt.bits >= kMinBits && opt.bits <= kMaxBits ? opt.bits : kMinBits;  // make_grid checks it
-  const uint64_t need = uint64_t(count) * per_point + (count > per_chunk_limit ? uint64_t(8) << bits_asked : 0);
+  const uint64_t need = uint64_t(count) * per_point + (count > per_chunk ? uint64_t(8) << bits_asked : 0);
   if (opt.max_memory && need > opt.max_memory)
     return Status::error("too many points for the memory limit: encoding " + std::to_string(count) +
                          " points needs about " + memory_text(need) + ", the limit is " + memory_text(opt.max_memory));
@@ -537,7 +537,6 @@ Status encode_cloud(const double* xyz, size_t count, const EncodeOptions& opt, s
   st.unique_points = u.points.size();
 
   const size_t n = u.points.size();
-  const uint64_t per_chunk = opt.chunk_points ? opt.chunk_points : kDefaultChunkPoints;
   std::vector<ChunkCode> codes;
   std::vector<EncodeStats> chunk_stats;
   if (n <= per_chunk) {
