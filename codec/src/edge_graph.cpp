@@ -114,9 +114,9 @@ struct CellGrid {
   uint64_t step_y() const { return uint64_t(1) << field; }
 };
 
-// The points sorted by cell key (radix_sort is stable, so each cell keeps its
-// points in index order).
-void bucket(const std::vector<Vec3i>& pts, int shift, CellGrid& g) {
+// The points sorted by cell key (radix_sort is stable, and the keys go in in rank
+// order, so each cell keeps its points in rank order).
+void bucket(const std::vector<Vec3i>& pts, const std::vector<uint32_t>& in_rank_order, int shift, CellGrid& g) {
   const uint32_t n = uint32_t(pts.size());
   int32_t hi = 0;
   for (const Vec3i& p : pts) hi = std::max({hi, p.x, p.y, p.z});
@@ -124,7 +124,7 @@ void bucket(const std::vector<Vec3i>& pts, int shift, CellGrid& g) {
   g.field = bit_length(uint64_t(hi >> shift) + 2 * CellGrid::kReach);
   std::vector<uint64_t> key(n);
   std::vector<uint32_t> idx(n);
-  for (uint32_t i = 0; i < n; ++i) { key[i] = g.key_of(pts[i]); idx[i] = i; }
+  for (uint32_t i = 0; i < n; ++i) { idx[i] = in_rank_order[i]; key[i] = g.key_of(pts[idx[i]]); }
   radix_sort(key, 3 * g.field, &idx);
   g.cell_key.clear(); g.cell_start.clear();
   for (uint32_t i = 0; i < n; ++i)
@@ -141,7 +141,7 @@ void bucket(const std::vector<Vec3i>& pts, int shift, CellGrid& g) {
 // A cell side for which the occupied cells hold a few points each: large enough
 // that a point's k nearest usually lie in its 3x3x3 block of cells, small enough
 // that the block holds few others.  Starts from a surface's density and adjusts.
-void bucket_points(const std::vector<Vec3i>& pts, int k, CellGrid& g) {
+void bucket_points(const std::vector<Vec3i>& pts, const std::vector<uint32_t>& in_rank_order, int k, CellGrid& g) {
   int32_t lo = INT32_MAX, hi = 0;
   for (const Vec3i& p : pts) { lo = std::min({lo, p.x, p.y, p.z}); hi = std::max({hi, p.x, p.y, p.z}); }
   const double extent = double(hi - lo) + 1.0;
@@ -154,7 +154,7 @@ void bucket_points(const std::vector<Vec3i>& pts, int k, CellGrid& g) {
   const double low = double(k) / 4.0, high = double(k) * 1.5;
   int moved = 0;  // the direction adjusted in, so that it cannot oscillate
   for (;;) {
-    bucket(pts, shift, g);
+    bucket(pts, in_rank_order, shift, g);
     const double per_cell = double(pts.size()) / double(g.cell_key.size());
     if (per_cell < low && moved >= 0 && shift < 30) { ++shift; moved = 1; continue; }
     if (per_cell > high && moved <= 0 && shift > min_shift) { --shift; moved = -1; continue; }
@@ -164,15 +164,16 @@ void bucket_points(const std::vector<Vec3i>& pts, int k, CellGrid& g) {
 
 // The k nearest others of each point from the 3x3x3 block of cells around it (or
 // a wider block where that may miss one), by exact integer distance, equal
-// distances in cell order: a point's neighbour set is the same whichever thread
-// finds it.  (Ties used to go to the k-d tree, whose order only the tree knows: on
+// distances in cell order (cells in key order, each cell's points in rank order):
+// a point's neighbour set is the same whichever thread finds it.  (Ties used to go to the k-d tree, whose order only the tree knows: on
 // grid data neighbours often tie, and building the tree for them cost a third as
 // much as the whole cell search on igea.)  Points whose nearest may lie beyond the
 // widest block ask KdSearch, built only then.
 class CellSearch {
  public:
-  CellSearch(const std::vector<Vec3i>& pts, int k, NearestNeighbours& nn) : pts_(pts), k_(k), nn_(nn), kd_(pts, k) {
-    bucket_points(pts, k, g_);
+  CellSearch(const std::vector<Vec3i>& pts, const std::vector<uint32_t>& in_rank_order, int k, NearestNeighbours& nn)
+      : pts_(pts), k_(k), nn_(nn), kd_(pts, k) {
+    bucket_points(pts, in_rank_order, k, g_);
   }
 
   // Every point, on up to `threads` threads.  Each takes a contiguous run of cells
@@ -329,7 +330,8 @@ class CellSearch {
   CellGrid g_;
 };
 
-NearestNeighbours nearest_neighbours(const std::vector<Vec3i>& pts, int k, int threads) {
+NearestNeighbours nearest_neighbours(const std::vector<Vec3i>& pts, const std::vector<uint32_t>& in_rank_order, int k,
+                                     int threads) {
   NearestNeighbours nn;
   const size_t n = pts.size();
   nn.k = k;
@@ -341,7 +343,7 @@ NearestNeighbours nearest_neighbours(const std::vector<Vec3i>& pts, int k, int t
     for (uint32_t i = 0; i < n; ++i) nn.count[i] = kd.query(i, k, nn.index.data() + size_t(i) * size_t(k));
     return nn;
   }
-  CellSearch search(pts, k, nn);
+  CellSearch search(pts, in_rank_order, k, nn);
   search.run(threads);
   return nn;
 }
@@ -448,11 +450,19 @@ void minimum_spanning_forest(const std::vector<Vec3i>& pts, const EdgeGraph& g, 
 
 }  // namespace
 
-EdgeGraph build_edge_graph(const std::vector<Vec3i>& pts, int k, int threads) {
+std::vector<uint32_t> by_rank(const std::vector<uint32_t>& rank, size_t n) {
+  std::vector<uint32_t> order(n);
+  if (rank.empty()) std::iota(order.begin(), order.end(), 0u);
+  else for (uint32_t v = 0; v < n; ++v) order[rank[v]] = v;
+  return order;
+}
+
+EdgeGraph build_edge_graph(const std::vector<Vec3i>& pts, int k, int threads, const std::vector<uint32_t>& rank) {
   const uint32_t n = uint32_t(pts.size());
+  const std::vector<uint32_t> in_rank_order = by_rank(rank, n);
   EdgeGraph g;
   {
-    NearestNeighbours nn = nearest_neighbours(pts, k, threads);
+    NearestNeighbours nn = nearest_neighbours(pts, in_rank_order, k, threads);
     symmetric_rows(pts, nn, g, threads);
   }
   DisjointSets sets(n);
@@ -462,11 +472,11 @@ EdgeGraph build_edge_graph(const std::vector<Vec3i>& pts, int k, int threads) {
   g.part.resize(n);
   std::vector<uint32_t> part_of_rep(n, UINT32_MAX);
   std::vector<int64_t> part_L2;
-  for (uint32_t v = 0; v < n; ++v) {
+  for (uint32_t v : in_rank_order) {
     uint32_t r = sets.find(v);
     if (part_of_rep[r] == UINT32_MAX) {
       part_of_rep[r] = uint32_t(g.part_root.size());
-      g.part_root.push_back(v);  // v is the smallest index of its part
+      g.part_root.push_back(v);  // v is the smallest rank of its part
       part_L2.push_back(longest[r]);
     }
     g.part[v] = part_of_rep[r];

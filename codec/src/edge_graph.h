@@ -31,12 +31,21 @@ struct EdgeGraph {
   std::vector<uint32_t> offsets, adjacency;
   std::vector<uint32_t> part;       // part index of each point
   std::vector<double> part_L;       // bound L of each part, grid steps
-  std::vector<uint32_t> part_root;  // smallest point index of each part
+  std::vector<uint32_t> part_root;  // the point of smallest rank of each part
 };
 
-// `points` must be distinct.  Parts are numbered by their smallest point index.
+// `points` must be distinct.  Every tie (equally near neighbours, the parts'
+// numbering and roots) is broken by `rank`, a permutation of the point indices, or
+// by index where it is empty: the graph of points stored in one order and ranked in
+// another is that of the points stored in rank order, renumbered.  (The encoder
+// stores them in Morton order, for locality, and ranks them in (x, y, z) order.)
+// Parts are numbered by their smallest rank, and that point is the part's root.
 // The neighbour search runs on up to `threads` threads; the graph is the same
 // for any number.
-EdgeGraph build_edge_graph(const std::vector<Vec3i>& points, int neighbours = kNeighbours, int threads = 1);
+EdgeGraph build_edge_graph(const std::vector<Vec3i>& points, int neighbours = kNeighbours, int threads = 1,
+                           const std::vector<uint32_t>& rank = {});
+
+// The points' indices in rank order: the inverse of `rank`, or 0 .. n-1 if it is empty.
+std::vector<uint32_t> by_rank(const std::vector<uint32_t>& rank, size_t n);
 
 }  // namespace ptz

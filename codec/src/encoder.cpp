@@ -51,6 +51,46 @@ UniquePoints merge_duplicates(const std::vector<uint32_t>& q, int bits) {
   return u;
 }
 
+// Bits 0..20 of v spread out to every third bit (bit i to bit 3 i).
+inline uint64_t spread3(uint32_t v) {
+  uint64_t x = v & 0x1FFFFF;
+  x = (x | x << 32) & 0x1F00000000FFFFull;
+  x = (x | x << 16) & 0x1F0000FF0000FFull;
+  x = (x | x << 8) & 0x100F00F00F00F00Full;
+  x = (x | x << 4) & 0x10C30C30C30C30C3ull;
+  x = (x | x << 2) & 0x1249249249249249ull;
+  return x;
+}
+
+// A chunk's points in Morton (Z-order) order, with each point's rank in the (x,
+// y, z) order of `u`.  Every later stage reads its points' neighbours, and in
+// (x, y, z) order a neighbour one step along x lies a whole slab of the cloud
+// away in memory; in Morton order most of a point's neighbours lie near it, and
+// stay in the caches.  Ties are still broken by the (x, y, z) rank
+// (build_edge_graph, build_spanning_forest), so the file is the same bytes.
+// (igea: spanning forest 40 -> 25 ms, streams 93 -> 60 ms.)
+UniquePoints in_morton_order(UniquePoints u, int bits, std::vector<uint32_t>& rank) {
+  const size_t n = u.points.size();
+  std::vector<uint64_t> keys(n);
+  rank.resize(n);
+  for (size_t i = 0; i < n; ++i) {
+    const Vec3i& p = u.points[i];
+    keys[i] = spread3(uint32_t(p.x)) << 2 | spread3(uint32_t(p.y)) << 1 | spread3(uint32_t(p.z));
+    rank[i] = uint32_t(i);
+  }
+  radix_sort(keys, 3 * bits, &rank);
+  keys = {};
+  UniquePoints m;
+  m.points.resize(n);
+  m.extra.resize(n);
+  m.has_duplicates = u.has_duplicates;
+  for (size_t v = 0; v < n; ++v) {
+    m.points[v] = u.points[rank[v]];
+    m.extra[v] = u.extra[rank[v]];
+  }
+  return m;
+}
+
 // What every candidate encoding shares: the forest with each vertex's edge and
 // normal.  Neither depends on the predictors (a normal is propagated from edges
 // only), so they are computed once; the predictors are chosen per candidate.
@@ -409,10 +449,12 @@ struct ChunkCode {
 // Steps 2 to 6 for one chunk's unique points.  `st` receives its parts, L and
 // stage times.  The graph is built once; each tree cost gives a forest and its
 // candidate encodings, and the smallest over all of them is kept.
-void encode_chunk(const UniquePoints& u, const EncodeOptions& opt, int bits, const ContextSet* contexts,
+void encode_chunk(UniquePoints in_xyz_order, const EncodeOptions& opt, int bits, const ContextSet* contexts,
                   ChunkCode& out, EncodeStats& st) {
   StageClock lap;
-  EdgeGraph graph = build_edge_graph(u.points, kNeighbours, std::max(1, opt.threads));
+  std::vector<uint32_t> rank;
+  const UniquePoints u = in_morton_order(std::move(in_xyz_order), bits, rank);
+  EdgeGraph graph = build_edge_graph(u.points, kNeighbours, std::max(1, opt.threads), rank);
   lap(st.graph_seconds);
   st.parts = graph.part_root.size();
   for (double l : graph.part_L) st.max_L = std::max(st.max_L, l);
@@ -421,7 +463,7 @@ void encode_chunk(const UniquePoints& u, const EncodeOptions& opt, int bits, con
   for (size_t t = 0; t < costs.size(); ++t) {
     Plan plan;
     {
-      SpanningForest forest = build_spanning_forest(u.points, graph, costs[t]);
+      SpanningForest forest = build_spanning_forest(u.points, graph, costs[t], rank);
       edges_and_normals(forest, plan);
       child_lists(forest, graph.part_root, plan);
     }
@@ -542,7 +584,7 @@ Status encode_cloud(const double* xyz, size_t count, const EncodeOptions& opt, s
   if (n <= per_chunk) {
     codes.resize(1);
     chunk_stats.resize(1);
-    encode_chunk(u, opt, grid.bits, nullptr, codes[0], chunk_stats[0]);
+    encode_chunk(std::move(u), opt, grid.bits, nullptr, codes[0], chunk_stats[0]);
   } else {
     // Slabs across the longest axis, each a chunk of its own.  The first chooses
     // the coder and context set (the header holds one for the file); the others
@@ -553,8 +595,7 @@ Status encode_cloud(const double* xyz, size_t count, const EncodeOptions& opt, s
     u = UniquePoints{};
     codes.resize(slabs.size());
     chunk_stats.resize(slabs.size());
-    encode_chunk(slabs[0], opt, grid.bits, nullptr, codes[0], chunk_stats[0]);
-    slabs[0] = UniquePoints{};
+    encode_chunk(std::move(slabs[0]), opt, grid.bits, nullptr, codes[0], chunk_stats[0]);
     EncodeOptions rest = opt;
     rest.coder = codes[0].kept.coder;
     rest.threads = 1;
@@ -562,8 +603,7 @@ Status encode_cloud(const double* xyz, size_t count, const EncodeOptions& opt, s
     std::vector<size_t> others;
     for (size_t i = 1; i < slabs.size(); ++i) others.push_back(i);
     parallel_for_each(others, opt.threads, [&](size_t i) {
-      encode_chunk(slabs[i], rest, grid.bits, &contexts, codes[i], chunk_stats[i]);
-      slabs[i] = UniquePoints{};
+      encode_chunk(std::move(slabs[i]), rest, grid.bits, &contexts, codes[i], chunk_stats[i]);
     });
   }
 

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <numeric>
 
 #include "normals.h"
 #include "predictors.h"
@@ -10,13 +11,14 @@
 namespace ptz {
 namespace {
 
-// A queued offer: vertex v at a cost, ordered by cost, ties by vertex.  A vertex's
-// entries have distinct costs (a new one is queued only when cheaper), so the order
-// is strict and any correct priority queue pops the same sequence.  Costs are
-// finite and >= +0, whose IEEE bits order as the values do, so (cost, vertex) is
-// one 128-bit integer key: a comparison is two instructions, with no branch on a
-// double.  The offering parent is kept per vertex (TreeBuilder::parent_of_), as
-// only the latest, cheapest offer of a vertex is ever taken.
+// A queued offer: vertex v at a cost, ordered by cost, ties by the vertex's rank.
+// A vertex's entries have distinct costs (a new one is queued only when cheaper),
+// so the order is strict and any correct priority queue pops the same sequence.
+// Costs are finite and >= +0, whose IEEE bits order as the values do, so (cost,
+// rank, vertex) is one 128-bit integer key: a comparison is two instructions, with
+// no branch on a double.  The offering parent is kept per vertex
+// (TreeBuilder::parent_of_), as only the latest, cheapest offer of a vertex is
+// ever taken.
 using QueueKey = unsigned __int128;
 
 inline uint64_t cost_bits(double cost) {
@@ -24,9 +26,11 @@ inline uint64_t cost_bits(double cost) {
   std::memcpy(&bits, &cost, sizeof bits);
   return bits;
 }
-inline QueueKey queue_key(double cost, uint32_t vertex) { return QueueKey(cost_bits(cost)) << 32 | vertex; }
+inline QueueKey queue_key(double cost, uint32_t rank, uint32_t vertex) {
+  return QueueKey(cost_bits(cost)) << 64 | QueueKey(rank) << 32 | vertex;
+}
 inline uint32_t key_vertex(QueueKey k) { return uint32_t(k); }
-inline uint64_t key_cost_bits(QueueKey k) { return uint64_t(k >> 32); }
+inline uint64_t key_cost_bits(QueueKey k) { return uint64_t(k >> 64); }
 
 // A 4-ary min-heap: half the depth of a binary heap, and the four children of a
 // node share a cache line or two.
@@ -167,8 +171,9 @@ class EdgeCost {
 
 class TreeBuilder {
  public:
-  TreeBuilder(const std::vector<Vec3i>& pts, const EdgeGraph& g, const TreeCost& cost, SpanningForest& f)
-      : cost_(cost), pts_(pts), g_(g), f_(f), edge_(f.edge), normal_(f.normal), best_(pts.size(), INFINITY),
+  TreeBuilder(const std::vector<Vec3i>& pts, const EdgeGraph& g, const TreeCost& cost, const std::vector<uint32_t>& rank,
+              SpanningForest& f)
+      : cost_(cost), pts_(pts), g_(g), rank_(rank), f_(f), edge_(f.edge), normal_(f.normal), best_(pts.size(), INFINITY),
         parent_of_(pts.size(), kNoParent) {
     edge_.assign(pts.size(), Vec3i{});
     normal_.assign(pts.size(), kRootNormal);
@@ -205,7 +210,7 @@ class TreeBuilder {
     edge_[v] = parent == kNoParent ? Vec3i{} : pts_[v] - pts_[parent];
     normal_[v] = parent == kNoParent ? kRootNormal : propagate_normal(normal_[parent], edge_[parent], edge_[v]);
     cost_.from(edge_[v], normal_[v]);
-    uint32_t best = kNoParent;
+    uint32_t best = kNoParent, best_rank = UINT32_MAX;
     double best_cost = INFINITY;
     size_t offered = 0;
     if (offer_.size() < g_.offsets[v + 1] - g_.offsets[v]) offer_.resize(g_.offsets[v + 1] - g_.offsets[v]);
@@ -219,10 +224,11 @@ class TreeBuilder {
         parent_of_[w] = v;
         offer_[offered++] = w;
       }
-      if (c < best_cost || (c == best_cost && w < best)) { best_cost = c; best = w; }
+      const uint32_t r = rank_[w];
+      if (c < best_cost || (c == best_cost && r < best_rank)) { best_cost = c; best = w; best_rank = r; }
     }
     for (size_t j = 0; j < offered; ++j)
-      if (offer_[j] != best) heap_.push(queue_key(best_[offer_[j]], offer_[j]));
+      if (offer_[j] != best) heap_.push(queue_key(best_[offer_[j]], rank_[offer_[j]], offer_[j]));
     // Most entries go stale before they come up (a vertex offered again more
     // cheaply, or taken by the run rule: 99% of them on igea), and popping each
     // one costs a sift.  Each vertex of the frontier has at most one live entry, so
@@ -245,6 +251,7 @@ class TreeBuilder {
   EdgeCost cost_;
   const std::vector<Vec3i>& pts_;
   const EdgeGraph& g_;
+  const std::vector<uint32_t>& rank_;
   SpanningForest& f_;
   std::vector<Vec3i>& edge_;    // the forest's
   std::vector<Vec3d>& normal_;
@@ -257,11 +264,17 @@ class TreeBuilder {
 
 }  // namespace
 
-SpanningForest build_spanning_forest(const std::vector<Vec3i>& pts, const EdgeGraph& g, const TreeCost& cost) {
+SpanningForest build_spanning_forest(const std::vector<Vec3i>& pts, const EdgeGraph& g, const TreeCost& cost,
+                                     const std::vector<uint32_t>& rank) {
   SpanningForest f;
   f.parent.assign(pts.size(), kNoParent);
   f.order.reserve(pts.size());
-  TreeBuilder builder(pts, g, cost, f);
+  std::vector<uint32_t> identity;
+  if (rank.empty()) {
+    identity.resize(pts.size());
+    std::iota(identity.begin(), identity.end(), 0u);
+  }
+  TreeBuilder builder(pts, g, cost, rank.empty() ? identity : rank, f);
   for (uint32_t root : g.part_root) builder.grow(root);
   return f;
 }

@@ -44,6 +44,9 @@ struct TreeCost {
   double base_factor = 0.0;
   bool rate = false;
 };
-SpanningForest build_spanning_forest(const std::vector<Vec3i>& points, const EdgeGraph& graph, const TreeCost& cost);
+// Equal costs go to the point of smaller `rank` (a permutation of the indices, as
+// in build_edge_graph), or of smaller index where it is empty.
+SpanningForest build_spanning_forest(const std::vector<Vec3i>& points, const EdgeGraph& graph, const TreeCost& cost,
+                                     const std::vector<uint32_t>& rank = {});
 
 }  // namespace ptz
