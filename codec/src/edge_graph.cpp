@@ -138,6 +138,20 @@ void bucket(const std::vector<Vec3i>& pts, const std::vector<uint32_t>& in_rank_
   }
 }
 
+// The occupied cells of side 2^shift, counted as runs of consecutive points in one
+// cell: exactly for points in Morton order (the encoder's), whose cells are runs,
+// and more otherwise (which only makes bucket_points choose larger cells).  One
+// pass, where sorting the points into cells to count them took 7 ms on igea.
+size_t cell_runs(const std::vector<Vec3i>& pts, int shift) {
+  size_t runs = 0;
+  Vec3i prev{-1, -1, -1};  // no cell: coordinates are >= 0
+  for (const Vec3i& p : pts) {
+    const Vec3i c{p.x >> shift, p.y >> shift, p.z >> shift};
+    if (c.x != prev.x || c.y != prev.y || c.z != prev.z) { ++runs; prev = c; }
+  }
+  return runs;
+}
+
 // A cell side for which the occupied cells hold a few points each: large enough
 // that a point's k nearest usually lie in its 3x3x3 block of cells, small enough
 // that the block holds few others.  Starts from a surface's density and adjusts.
@@ -154,12 +168,12 @@ void bucket_points(const std::vector<Vec3i>& pts, const std::vector<uint32_t>& i
   const double low = double(k) / 4.0, high = double(k) * 1.5;
   int moved = 0;  // the direction adjusted in, so that it cannot oscillate
   for (;;) {
-    bucket(pts, in_rank_order, shift, g);
-    const double per_cell = double(pts.size()) / double(g.cell_key.size());
+    const double per_cell = double(pts.size()) / double(cell_runs(pts, shift));
     if (per_cell < low && moved >= 0 && shift < 30) { ++shift; moved = 1; continue; }
     if (per_cell > high && moved <= 0 && shift > min_shift) { --shift; moved = -1; continue; }
-    return;
+    break;
   }
+  bucket(pts, in_rank_order, shift, g);
 }
 
 // The k nearest others of each point from the 3x3x3 block of cells around it (or
