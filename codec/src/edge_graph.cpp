@@ -369,14 +369,19 @@ void sort_rows(const std::vector<Vec3i>& pts, EdgeGraph& g, uint32_t first, uint
 void symmetric_rows(const std::vector<Vec3i>& pts, const NearestNeighbours& nn, EdgeGraph& g, int threads) {
   const uint32_t n = uint32_t(pts.size());
   const size_t k = size_t(nn.k);
-  // i -> j is kept at i always, and mirrored at j unless j lists i itself.
+  // i -> j is kept at i always, and mirrored at j unless j lists i itself.  The
+  // look-ups (k per edge) are independent, so the threads take a run of points each;
+  // the degrees they add to are counted after, on one.
   std::vector<uint8_t> mirror(n * k, 0);
+  parallel_runs(n, threads, 65536, [&](size_t first, size_t last) {
+    for (size_t i = first; i < last; ++i)
+      for (uint32_t s = 0; s < nn.count[i]; ++s) mirror[i * k + s] = !nn.contains(nn.of(uint32_t(i))[s], uint32_t(i));
+  });
   std::vector<uint32_t> degree(n, 0);
   for (uint32_t i = 0; i < n; ++i)
     for (uint32_t s = 0; s < nn.count[i]; ++s) {
-      const uint32_t j = nn.of(i)[s];
       ++degree[i];
-      if (!nn.contains(j, i)) { mirror[i * k + s] = 1; ++degree[j]; }
+      if (mirror[i * k + s]) ++degree[nn.of(i)[s]];
     }
   g.offsets.assign(n + 1, 0);
   for (uint32_t v = 0; v < n; ++v) g.offsets[v + 1] = g.offsets[v] + degree[v];
