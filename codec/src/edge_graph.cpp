@@ -202,7 +202,16 @@ class CellSearch {
   static constexpr size_t kMaxScanned = 4096;
 
  private:
-  struct Range { uint32_t begin, end; };
+  // A run of `sorted`: a column of cells along z, dx and dy cells from the point's
+  // own (0 and 0 where the block may wrap round the key's fields: no bound).
+  struct Range { uint32_t begin, end; int8_t dx = 0, dy = 0; };
+  // A wider block's runs, kept for the next point of the same cell.
+  struct WideBlock {
+    uint64_t key = UINT64_MAX;  // the cell it was gathered around
+    std::vector<Range> runs;
+    size_t points = 0;
+  };
+  struct BlockCell { uint32_t begin, end; int8_t dx, dy, dz; };  // points of a cell of the 3x3x3 block, and where
   static constexpr size_t kWant = kNeighbours + 1;
 
   // One thread's walk over its cells: the block cursors and runs are its own.
@@ -214,36 +223,41 @@ class CellSearch {
       for (size_t& c : cursor_) c = 0;
       for (size_t c = first; c < last; ++c) {
         gather_block(c);
-        for (uint32_t p = g.cell_start[c]; p < g.cell_start[c + 1]; ++p) s_.search_point(p, runs_, wide_);
+        for (uint32_t p = g.cell_start[c]; p < g.cell_start[c + 1]; ++p) s_.search_point(p, cells_, cell_count_, wide_);
       }
     }
 
    private:
-    // The block's points as 9 contiguous runs of `sorted`: for each (dx, dy) the
-    // cells z - 1 .. z + 1.  Cells are visited in key order, so every run's start
-    // only moves forward (from the first cell, found by binary search).
+    // The block's occupied cells, each with its offset from the point's cell, nearest
+    // first: the point's own, then those across a face, an edge and a corner of it
+    // (the list then fills with close points early, and more of the far cells can be
+    // skipped).  The columns of three cells along z are found with cursors that only
+    // move forward, as cells are visited in key order (the first by binary search).
     void gather_block(size_t c) {
       const CellGrid& g = s_.g_;
       const uint64_t key = g.cell_key[c];
+      BlockCell found[27];
+      size_t count = 0;
       for (int dx = 0; dx < 3; ++dx)
         for (int dy = 0; dy < 3; ++dy) {
           const uint64_t first = key + dx * g.step_x() + dy * g.step_y() - g.step_x() - g.step_y() - 1;
           size_t& at = cursor_[3 * dx + dy];
           if (at == 0) at = size_t(std::lower_bound(g.cell_key.begin(), g.cell_key.end(), first) - g.cell_key.begin());
           while (at < g.cell_key.size() && g.cell_key[at] < first) ++at;
-          size_t end = at;
-          while (end < g.cell_key.size() && g.cell_key[end] <= first + 2) ++end;
-          runs_[3 * dx + dy] = {g.cell_start[at], g.cell_start[end]};
+          for (size_t q = at; q < g.cell_key.size() && g.cell_key[q] <= first + 2; ++q)
+            found[count++] = {g.cell_start[q], g.cell_start[q + 1], int8_t(dx - 1), int8_t(dy - 1),
+                              int8_t(int(g.cell_key[q] - first) - 1)};
         }
-      // The point's own column of cells first: its nearest are mostly there, so the
-      // list fills with close points early and fewer later ones get inserted.  (The
-      // result does not depend on the order: keys are unique.)
-      std::swap(runs_[0], runs_[4]);
+      cell_count_ = 0;
+      for (int away = 0; away <= 3; ++away)
+        for (size_t i = 0; i < count; ++i)
+          if (std::abs(found[i].dx) + std::abs(found[i].dy) + std::abs(found[i].dz) == away) cells_[cell_count_++] = found[i];
     }
     CellSearch& s_;
     size_t cursor_[9];
-    Range runs_[9];
-    std::vector<Range> wide_;
+    BlockCell cells_[27];
+    size_t cell_count_ = 0;
+    WideBlock wide_[3];  // reach 2, 4 and 8
   };
 
   // Squared distance below which every point outside the block lies: to the
@@ -266,7 +280,15 @@ class CellSearch {
     const size_t want = W ? W : size_t(k_) + 1;
     uint64_t top[W ? W : kMaxWant];
     for (size_t j = 0; j < want; ++j) top[j] = UINT64_MAX;
-    for (const Range* r = runs; r != runs + count; ++r)
+    const int64_t side = int64_t(1) << g_.shift, low = side - 1;
+    // A run dx cells away along x is at least this far from the point (as the cells
+    // of the 3x3x3 block below), and likewise along y.
+    auto gap = [&](int32_t v, int d) -> int64_t {
+      return d < 0 ? (v & low) + 1 + (-d - 1) * side : d > 0 ? side - (v & low) + (d - 1) * side : 0;
+    };
+    for (const Range* r = runs; r != runs + count; ++r) {
+      const int64_t gx = gap(px, r->dx), gy = gap(py, r->dy);
+      if ((std::min<uint64_t>(uint64_t(gx * gx + gy * gy), UINT32_MAX - 1) << 32) >= top[want - 1]) continue;
       for (uint32_t t = r->begin; t < r->end; ++t) {
         const int64_t ddx = g_.x[t] - px, ddy = g_.y[t] - py, ddz = g_.z[t] - pz;
         const uint64_t d = uint64_t(ddx * ddx + ddy * ddy + ddz * ddz);
@@ -275,6 +297,39 @@ class CellSearch {
         for (size_t j = want - 1; j > 0; --j) top[j] = std::min(top[j], std::max(top[j - 1], key));
         top[0] = std::min(top[0], key);
       }
+    }
+    for (size_t j = 0; j < want; ++j) out[j] = top[j];
+  }
+
+  // The same over the cells of the 3x3x3 block, skipping a cell once the list is full
+  // of points nearer than any the cell can hold: its squared distance from the point
+  // is at least the sum over the axes of the gap to the cell's side.  A skipped cell's
+  // points would all have failed the list's test, so the list is the same.
+  template <size_t W>
+  void nearest(const BlockCell* cells, size_t count, int32_t px, int32_t py, int32_t pz, uint64_t* out) const {
+    const size_t want = W ? W : size_t(k_) + 1;
+    uint64_t top[W ? W : kMaxWant];
+    for (size_t j = 0; j < want; ++j) top[j] = UINT64_MAX;
+    const int32_t side = int32_t(1) << g_.shift, low = side - 1;
+    // gap[axis][offset + 1]^2: 0 inside the point's own slab of cells, else to the next one's face.
+    int64_t gap2[3][3];
+    const int32_t p[3] = {px, py, pz};
+    for (int a = 0; a < 3; ++a) {
+      const int64_t before = (p[a] & low) + 1, after = side - (p[a] & low);
+      gap2[a][0] = before * before; gap2[a][1] = 0; gap2[a][2] = after * after;
+    }
+    for (const BlockCell* c = cells; c != cells + count; ++c) {
+      const uint64_t bound = uint64_t(gap2[0][c->dx + 1] + gap2[1][c->dy + 1] + gap2[2][c->dz + 1]);
+      if ((std::min<uint64_t>(bound, UINT32_MAX - 1) << 32) >= top[want - 1]) continue;
+      for (uint32_t t = c->begin; t < c->end; ++t) {
+        const int64_t ddx = g_.x[t] - px, ddy = g_.y[t] - py, ddz = g_.z[t] - pz;
+        const uint64_t d = uint64_t(ddx * ddx + ddy * ddy + ddz * ddz);
+        const uint64_t key = (std::min<uint64_t>(d, UINT32_MAX - 1) << 32 | t) | -uint64_t(d == 0);
+        if (key >= top[want - 1]) continue;
+        for (size_t j = want - 1; j > 0; --j) top[j] = std::min(top[j], std::max(top[j - 1], key));
+        top[0] = std::min(top[0], key);
+      }
+    }
     for (size_t j = 0; j < want; ++j) out[j] = top[j];
   }
 
@@ -283,27 +338,46 @@ class CellSearch {
   // 3x3x3 block.  (Where a neighbour cell's coordinate would leave its key field,
   // the run takes in other cells too: extra candidates, measured exactly, that
   // change nothing.)
-  void gather(uint32_t s, int reach, std::vector<Range>& out) const {
-    out.clear();
+  // The columns go ring by ring, the point's own first, so that the list fills with
+  // near points early and far columns can be skipped (Range).
+  void gather(uint32_t s, int reach, WideBlock& out) const {
+    out.runs.clear();
+    out.points = 0;
     const uint64_t key = g_.key_of({g_.x[s], g_.y[s], g_.z[s]});
     const int64_t width = 2 * reach + 1;
-    for (int dx = -reach; dx <= reach; ++dx)
-      for (int dy = -reach; dy <= reach; ++dy) {
-        const uint64_t first = key + dx * int64_t(g_.step_x()) + dy * int64_t(g_.step_y()) - reach;
-        auto at = std::lower_bound(g_.cell_key.begin(), g_.cell_key.end(), first);
-        auto end = std::upper_bound(at, at + std::min<int64_t>(width, g_.cell_key.end() - at), first + width - 1);
-        if (at != end) out.push_back({g_.cell_start[at - g_.cell_key.begin()], g_.cell_start[end - g_.cell_key.begin()]});
-      }
+    // Whether the block stays inside every field of the key (else no run gets a bound).
+    const int64_t cells = int64_t(1) << g_.field;
+    auto inside = [&](int32_t v) {
+      const int64_t c = (v >> g_.shift) + CellGrid::kReach;
+      return c - reach >= 0 && c + reach < cells;
+    };
+    const bool bounded = inside(g_.x[s]) && inside(g_.y[s]) && inside(g_.z[s]);
+    for (int ring = 0; ring <= reach; ++ring)
+      for (int dx = -ring; dx <= ring; ++dx)
+        for (int dy = -ring; dy <= ring; ++dy) {
+          if (std::max(std::abs(dx), std::abs(dy)) != ring) continue;
+          const uint64_t first = key + dx * int64_t(g_.step_x()) + dy * int64_t(g_.step_y()) - reach;
+          auto at = std::lower_bound(g_.cell_key.begin(), g_.cell_key.end(), first);
+          auto end = std::upper_bound(at, at + std::min<int64_t>(width, g_.cell_key.end() - at), first + width - 1);
+          if (at == end) continue;
+          Range r{g_.cell_start[at - g_.cell_key.begin()], g_.cell_start[end - g_.cell_key.begin()]};
+          if (bounded) { r.dx = int8_t(dx); r.dy = int8_t(dy); }
+          out.runs.push_back(r);
+          out.points += r.end - r.begin;
+        }
+    out.key = key;
   }
 
   enum class Outcome { found, beyond };  // beyond: the block may miss one of the nearest
 
-  // The k + 1 nearest in the given runs of cells `reach` around point s.
-  Outcome search(uint32_t s, const Range* runs, size_t count, int reach, uint64_t* top, size_t& got) const {
+  // The k + 1 nearest in the given cells (BlockCell) or runs of cells (Range)
+  // `reach` around point s.
+  template <class Cells>
+  Outcome search(uint32_t s, const Cells* cells, size_t count, int reach, uint64_t* top, size_t& got) const {
     const int32_t px = g_.x[s], py = g_.y[s], pz = g_.z[s];
     const size_t want = size_t(k_) + 1;  // one more than kept: all of the k nearest are then provably in the block
-    if (want == kWant) nearest<kWant>(runs, count, px, py, pz, top);
-    else nearest<0>(runs, count, px, py, pz, top);
+    if (want == kWant) nearest<kWant>(cells, count, px, py, pz, top);
+    else nearest<0>(cells, count, px, py, pz, top);
     got = 0;
     while (got < want && top[got] != UINT64_MAX) ++got;
     const size_t others = pts_.size() - 1;
@@ -318,16 +392,15 @@ class CellSearch {
   // may lie beyond; a point that far from the rest asks the k-d tree, and so does
   // one whose 9- or 17-cell block is crowded (a lone point beside a dense cluster),
   // so that no point scans more than kMaxScanned others there.
-  void search_point(uint32_t s, const Range* runs, std::vector<Range>& wide) {
+  void search_point(uint32_t s, const BlockCell* cells, size_t cell_count, WideBlock* wide) {
     uint64_t top[kMaxWant];
     size_t got = 0;
-    Outcome o = search(s, runs, 9, 1, top, got);
-    for (int reach = 2; o == Outcome::beyond && reach <= kMaxReach; reach *= 2) {
-      gather(s, reach, wide);
-      size_t points = 0;
-      for (const Range& r : wide) points += r.end - r.begin;
-      if (reach > 2 && points > kMaxScanned) break;
-      o = search(s, wide.data(), wide.size(), reach, top, got);
+    Outcome o = search(s, cells, cell_count, 1, top, got);
+    for (int reach = 2, level = 0; o == Outcome::beyond && reach <= kMaxReach; reach *= 2, ++level) {
+      WideBlock& w = wide[level];
+      if (w.key != g_.key_of({g_.x[s], g_.y[s], g_.z[s]})) gather(s, reach, w);
+      if (reach > 2 && w.points > kMaxScanned) break;
+      o = search(s, w.runs.data(), w.runs.size(), reach, top, got);
     }
     const uint32_t i = g_.sorted[s];
     uint32_t* out = nn_.index.data() + size_t(i) * size_t(k_);
