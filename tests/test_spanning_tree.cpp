@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <random>
 
 #include "edge_graph.h"
 #include "grid_points.h"
@@ -84,4 +85,31 @@ TEST_CASE("spanning tree: the estimated-rate cost takes shorter steps than the p
   const int64_t paper = squared_lengths({5.0, 0.0}), rate = squared_lengths({0.0, 0.0, true});
   INFO("sum of squared edge lengths: paper " << paper << ", rate " << rate);
   CHECK(rate < paper);
+}
+
+TEST_CASE("spanning tree: points stored in another order and ranked grow the same forest, renumbered", "[tree]") {
+  // The encoder stores a chunk's points in Morton order and ranks them in (x, y, z)
+  // order: every tie must go by rank, so that the forest is the one of the points in
+  // (x, y, z) order.  A grid sheet ties at almost every step.
+  const std::vector<TreeCost> costs{{5.0, 0.0}, {5.0, 0.5}, {0.0, 0.0, true}};
+  for (const std::vector<Vec3i>& pts : {grid_sheet(70, 60), layers_and_patch()}) {
+    std::vector<uint32_t> order(pts.size());  // stored point v is pts[order[v]], ranked order[v]
+    for (uint32_t i = 0; i < order.size(); ++i) order[i] = i;
+    std::shuffle(order.begin(), order.end(), std::mt19937(3));
+    std::vector<Vec3i> stored;
+    for (uint32_t o : order) stored.push_back(pts[o]);
+    const EdgeGraph ga = build_edge_graph(pts, 8, 1), gb = build_edge_graph(stored, 8, 1, order);
+    for (size_t c = 0; c < costs.size(); ++c) {
+      const SpanningForest a = build_spanning_forest(pts, ga, costs[c]);
+      const SpanningForest b = build_spanning_forest(stored, gb, costs[c], order);
+      INFO("cost " << c << ", " << pts.size() << " points");
+      REQUIRE(b.order.size() == a.order.size());
+      bool same_order = true, same_parents = true;
+      for (size_t i = 0; i < a.order.size(); ++i) same_order &= order[b.order[i]] == a.order[i];
+      for (uint32_t v = 0; v < stored.size(); ++v)
+        same_parents &= b.parent[v] == kNoParent ? a.parent[order[v]] == kNoParent : order[b.parent[v]] == a.parent[order[v]];
+      CHECK(same_order);
+      CHECK(same_parents);
+    }
+  }
 }
