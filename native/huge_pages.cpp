@@ -27,6 +27,9 @@
 #if defined(__linux__) && defined(__GLIBC__)
 #include <malloc.h>
 #include <sys/mman.h>
+#include <unistd.h>
+
+#include <atomic>
 
 namespace {
 
@@ -62,11 +65,39 @@ void* map_aligned(std::size_t n) {
 // default glibc maps each block over 128 KiB on its own, faulted in afresh each
 // time, and hands freed heap over 128 KiB back to the system.  (igea: the
 // remaining 4,000 faults -> 2,150, encoding about 9% faster, 0.7 MB more resident.)
+//
+// The heap itself then grows in steps of kHeapStep, and every new stretch is marked
+// for huge pages before malloc hands out any of it (advise_heap, after each
+// malloc), so that the many blocks under kMapFrom fault in 2 MiB at a time too.
+// A 4 KiB fault costs about 12 us on this project's machine, a 2 MiB one about
+// 130 us (a loop touching one byte per page of a fresh mapping).  igea: 2,676
+// faults -> 1,256 and encoding about 5% faster (median of 10 interleaved runs),
+// the same resident size; the radial coder's table of shells, 3 MB of small
+// blocks, had been a quarter of the faults.  (glibc's glibc.malloc.hugetlb=1
+// tunable does the same, but a program cannot set it for itself.)  Helper
+// threads' malloc arenas are mappings of their own, and keep 4 KiB pages.
+constexpr std::size_t kHeapStep = std::size_t(16) << 20;
+std::atomic<std::uintptr_t> g_heap_advised{0};  // the heap is marked up to here
+
 const bool kMallocTuned = [] {
   mallopt(M_MMAP_THRESHOLD, int(kMapFrom));  // blocks from kMapFrom are mapped here instead
   mallopt(M_TRIM_THRESHOLD, 256 << 20);
+  mallopt(M_TOP_PAD, int(kHeapStep));
+  g_heap_advised = std::uintptr_t(sbrk(0));  // what is below was in use before
   return true;
 }();
+
+// Marks the heap's new stretch, if it grew (sbrk(0) only reads glibc's record of the
+// break: no system call); its whole 2 MiB pages, that is.  One thread marks each
+// stretch; advice is only advice, so a failure changes nothing.
+void advise_heap() {
+  const std::uintptr_t end = std::uintptr_t(sbrk(0));
+  std::uintptr_t from = g_heap_advised.load(std::memory_order_relaxed);
+  if (end <= from || !g_heap_advised.compare_exchange_strong(from, end)) return;
+  if (from == 0) return;  // a block asked for before kMallocTuned: the heap's start is not known
+  const std::uintptr_t start = (from + kHugePage - 1) & ~std::uintptr_t(kHugePage - 1);
+  if (end > start) madvise(reinterpret_cast<void*>(start), end - start, MADV_HUGEPAGE);
+}
 
 void* allocate(std::size_t n) {
   if (n >= kMapFrom) {
@@ -75,6 +106,7 @@ void* allocate(std::size_t n) {
   if (n > SIZE_MAX - kHeader) throw std::bad_alloc();
   void* raw = std::malloc(n + kHeader);
   if (!raw) throw std::bad_alloc();
+  advise_heap();
   *static_cast<Header*>(raw) = {0, 0};
   return static_cast<char*>(raw) + kHeader;
 }

@@ -60,3 +60,44 @@ TEST_CASE("allocator: impossible sizes fail as the standard says", "[huge_pages]
   CHECK(::operator new(too_big, std::nothrow) == nullptr);
   CHECK(::operator new(unmappable, std::nothrow) == nullptr);  // no such mapping, nor such a malloc
 }
+
+#if defined(__linux__) && defined(__GLIBC__)
+#include <cctype>
+#include <fstream>
+#include <string>
+
+TEST_CASE("allocator: the heap that small blocks come from is marked for huge pages as it grows", "[huge_pages]") {
+  // 40 MB in blocks under 1 MiB: the heap must grow past its first step.
+  std::vector<char*> blocks;
+  for (int i = 0; i < 640; ++i) {
+    blocks.push_back(new char[64 << 10]);
+    blocks.back()[0] = char(i);
+  }
+  // Some part of the heap carries the advice: "hg" among its VmFlags.
+  std::ifstream smaps("/proc/self/smaps");
+  REQUIRE(smaps.good());
+  std::string line;
+  bool in_heap = false, advised = false;
+  size_t heap_areas = 0;
+  // An area's first line is "start-end perms offset dev inode [name]", its first
+  // word hex digits around a '-'; its attribute lines start with a name and ':'.
+  auto area_line = [](const std::string& l) {
+    const size_t dash = l.find('-'), space = l.find(' ');
+    if (dash == std::string::npos || space == std::string::npos || dash > space || dash == 0) return false;
+    for (size_t i = 0; i < space; ++i)
+      if (i != dash && !std::isxdigit(static_cast<unsigned char>(l[i]))) return false;
+    return true;
+  };
+  while (std::getline(smaps, line)) {
+    if (area_line(line)) {
+      in_heap = line.find("[heap]") != std::string::npos;
+      heap_areas += in_heap;
+    } else if (in_heap && line.rfind("VmFlags:", 0) == 0 && (line + " ").find(" hg ") != std::string::npos) {
+      advised = true;
+    }
+  }
+  for (char* p : blocks) delete[] p;
+  CHECK(heap_areas > 0);
+  CHECK(advised);
+}
+#endif
