@@ -223,7 +223,7 @@ class CellSearch {
       for (size_t& c : cursor_) c = 0;
       for (size_t c = first; c < last; ++c) {
         gather_block(c);
-        for (uint32_t p = g.cell_start[c]; p < g.cell_start[c + 1]; ++p) s_.search_point(p, cells_, cell_count_, wide_);
+        for (uint32_t p = g.cell_start[c]; p < g.cell_start[c + 1]; ++p) s_.search_point(p, cells_, cell_count_, near_count_, wide_);
       }
     }
 
@@ -236,27 +236,32 @@ class CellSearch {
     void gather_block(size_t c) {
       const CellGrid& g = s_.g_;
       const uint64_t key = g.cell_key[c];
-      BlockCell found[27];
-      size_t count = 0;
+      // By how many axes a cell is away (0 to 3): 1, 6, 12 and 8 cells.
+      static constexpr size_t kStart[4] = {0, 1, 7, 19};
+      BlockCell by_class[27];
+      size_t filled[4] = {0, 0, 0, 0};
       for (int dx = 0; dx < 3; ++dx)
         for (int dy = 0; dy < 3; ++dy) {
           const uint64_t first = key + dx * g.step_x() + dy * g.step_y() - g.step_x() - g.step_y() - 1;
           size_t& at = cursor_[3 * dx + dy];
           if (at == 0) at = size_t(std::lower_bound(g.cell_key.begin(), g.cell_key.end(), first) - g.cell_key.begin());
           while (at < g.cell_key.size() && g.cell_key[at] < first) ++at;
-          for (size_t q = at; q < g.cell_key.size() && g.cell_key[q] <= first + 2; ++q)
-            found[count++] = {g.cell_start[q], g.cell_start[q + 1], int8_t(dx - 1), int8_t(dy - 1),
-                              int8_t(int(g.cell_key[q] - first) - 1)};
+          for (size_t q = at; q < g.cell_key.size() && g.cell_key[q] <= first + 2; ++q) {
+            const int dz = int(g.cell_key[q] - first);  // 0 to 2, as dx and dy
+            const int away = (dx != 1) + (dy != 1) + (dz != 1);
+            by_class[kStart[away] + filled[away]++] = {g.cell_start[q], g.cell_start[q + 1], int8_t(dx - 1), int8_t(dy - 1),
+                                                       int8_t(dz - 1)};
+          }
         }
       cell_count_ = 0;
       for (int away = 0; away <= 3; ++away)
-        for (size_t i = 0; i < count; ++i)
-          if (std::abs(found[i].dx) + std::abs(found[i].dy) + std::abs(found[i].dz) == away) cells_[cell_count_++] = found[i];
+        for (size_t i = 0; i < filled[away]; ++i) cells_[cell_count_++] = by_class[kStart[away] + i];
+      near_count_ = filled[0] + filled[1];
     }
     CellSearch& s_;
     size_t cursor_[9];
     BlockCell cells_[27];
-    size_t cell_count_ = 0;
+    size_t cell_count_ = 0, near_count_ = 0;  // near: the point's own cell and those across its faces
     WideBlock wide_[3];  // reach 2, 4 and 8
   };
 
@@ -276,7 +281,8 @@ class CellSearch {
   // insertion: with W fixed the list lives in registers.  The point itself
   // (distance 0) wraps round to UINT64_MAX.
   template <size_t W>
-  void nearest(const Range* runs, size_t count, int32_t px, int32_t py, int32_t pz, uint64_t* out) const {
+  void nearest(const Range* runs, size_t count, size_t /*near: all runs are tested*/, int32_t px, int32_t py, int32_t pz,
+               uint64_t* out) const {
     const size_t want = W ? W : size_t(k_) + 1;
     uint64_t top[W ? W : kMaxWant];
     for (size_t j = 0; j < want; ++j) top[j] = UINT64_MAX;
@@ -306,7 +312,8 @@ class CellSearch {
   // is at least the sum over the axes of the gap to the cell's side.  A skipped cell's
   // points would all have failed the list's test, so the list is the same.
   template <size_t W>
-  void nearest(const BlockCell* cells, size_t count, int32_t px, int32_t py, int32_t pz, uint64_t* out) const {
+  void nearest(const BlockCell* cells, size_t count, size_t near, int32_t px, int32_t py, int32_t pz,
+               uint64_t* out) const {
     const size_t want = W ? W : size_t(k_) + 1;
     uint64_t top[W ? W : kMaxWant];
     for (size_t j = 0; j < want; ++j) top[j] = UINT64_MAX;
@@ -319,8 +326,9 @@ class CellSearch {
       gap2[a][0] = before * before; gap2[a][1] = 0; gap2[a][2] = after * after;
     }
     for (const BlockCell* c = cells; c != cells + count; ++c) {
+      // The near cells are scanned whole: the list is seldom full before them.
       const uint64_t bound = uint64_t(gap2[0][c->dx + 1] + gap2[1][c->dy + 1] + gap2[2][c->dz + 1]);
-      if ((std::min<uint64_t>(bound, UINT32_MAX - 1) << 32) >= top[want - 1]) continue;
+      if (c >= cells + near && (std::min<uint64_t>(bound, UINT32_MAX - 1) << 32) >= top[want - 1]) continue;
       for (uint32_t t = c->begin; t < c->end; ++t) {
         const int64_t ddx = g_.x[t] - px, ddy = g_.y[t] - py, ddz = g_.z[t] - pz;
         const uint64_t d = uint64_t(ddx * ddx + ddy * ddy + ddz * ddz);
@@ -373,11 +381,11 @@ class CellSearch {
   // The k + 1 nearest in the given cells (BlockCell) or runs of cells (Range)
   // `reach` around point s.
   template <class Cells>
-  Outcome search(uint32_t s, const Cells* cells, size_t count, int reach, uint64_t* top, size_t& got) const {
+  Outcome search(uint32_t s, const Cells* cells, size_t count, size_t near, int reach, uint64_t* top, size_t& got) const {
     const int32_t px = g_.x[s], py = g_.y[s], pz = g_.z[s];
     const size_t want = size_t(k_) + 1;  // one more than kept: all of the k nearest are then provably in the block
-    if (want == kWant) nearest<kWant>(cells, count, px, py, pz, top);
-    else nearest<0>(cells, count, px, py, pz, top);
+    if (want == kWant) nearest<kWant>(cells, count, near, px, py, pz, top);
+    else nearest<0>(cells, count, near, px, py, pz, top);
     got = 0;
     while (got < want && top[got] != UINT64_MAX) ++got;
     const size_t others = pts_.size() - 1;
@@ -392,15 +400,15 @@ class CellSearch {
   // may lie beyond; a point that far from the rest asks the k-d tree, and so does
   // one whose 9- or 17-cell block is crowded (a lone point beside a dense cluster),
   // so that no point scans more than kMaxScanned others there.
-  void search_point(uint32_t s, const BlockCell* cells, size_t cell_count, WideBlock* wide) {
+  void search_point(uint32_t s, const BlockCell* cells, size_t cell_count, size_t near, WideBlock* wide) {
     uint64_t top[kMaxWant];
     size_t got = 0;
-    Outcome o = search(s, cells, cell_count, 1, top, got);
+    Outcome o = search(s, cells, cell_count, near, 1, top, got);
     for (int reach = 2, level = 0; o == Outcome::beyond && reach <= kMaxReach; reach *= 2, ++level) {
       WideBlock& w = wide[level];
       if (w.key != g_.key_of({g_.x[s], g_.y[s], g_.z[s]})) gather(s, reach, w);
       if (reach > 2 && w.points > kMaxScanned) break;
-      o = search(s, w.runs.data(), w.runs.size(), reach, top, got);
+      o = search(s, w.runs.data(), w.runs.size(), 0, reach, top, got);
     }
     const uint32_t i = g_.sorted[s];
     uint32_t* out = nn_.index.data() + size_t(i) * size_t(k_);
