@@ -114,9 +114,12 @@ struct CellGrid {
   uint64_t step_y() const { return uint64_t(1) << field; }
 };
 
-// The points sorted by cell key (radix_sort is stable, and the keys go in in rank
-// order, so each cell keeps its points in rank order).
-void bucket(const std::vector<Vec3i>& pts, const std::vector<uint32_t>& in_rank_order, int shift, CellGrid& g) {
+// The points sorted by cell key, each cell's points in rank order.  The keys go in
+// in the order the points are stored, which reads them straight through (the
+// encoder's Morton order holds each cell's points together, so the rank look-ups
+// below stay near each other too), and radix_sort is stable: each cell's points
+// are then put in rank order on their own.
+void bucket(const std::vector<Vec3i>& pts, const std::vector<uint32_t>& rank, int shift, CellGrid& g) {
   const uint32_t n = uint32_t(pts.size());
   int32_t hi = 0;
   for (const Vec3i& p : pts) hi = std::max({hi, p.x, p.y, p.z});
@@ -124,12 +127,22 @@ void bucket(const std::vector<Vec3i>& pts, const std::vector<uint32_t>& in_rank_
   g.field = bit_length(uint64_t(hi >> shift) + 2 * CellGrid::kReach);
   std::vector<uint64_t> key(n);
   std::vector<uint32_t> idx(n);
-  for (uint32_t i = 0; i < n; ++i) { idx[i] = in_rank_order[i]; key[i] = g.key_of(pts[idx[i]]); }
+  for (uint32_t i = 0; i < n; ++i) { idx[i] = i; key[i] = g.key_of(pts[i]); }
   radix_sort(key, 3 * g.field, &idx);
   g.cell_key.clear(); g.cell_start.clear();
   for (uint32_t i = 0; i < n; ++i)
     if (i == 0 || key[i] != key[i - 1]) { g.cell_key.push_back(key[i]); g.cell_start.push_back(i); }
   g.cell_start.push_back(n);
+  if (!rank.empty()) {
+    auto by_rank = [&](uint32_t a, uint32_t b) { return rank[a] < rank[b]; };
+    for (size_t c = 0; c + 1 < g.cell_start.size(); ++c) {
+      uint32_t* first = idx.data() + g.cell_start[c];
+      uint32_t* last = idx.data() + g.cell_start[c + 1];
+      if (last - first > 16) { std::sort(first, last, by_rank); continue; }
+      for (uint32_t* i = first + 1; i < last; ++i)  // cells are small: insertion
+        for (uint32_t* j = i; j > first && by_rank(j[0], j[-1]); --j) std::swap(j[0], j[-1]);
+    }
+  }
   g.sorted.swap(idx);
   g.x.resize(n); g.y.resize(n); g.z.resize(n);
   for (uint32_t i = 0; i < n; ++i) {
@@ -155,7 +168,7 @@ size_t cell_runs(const std::vector<Vec3i>& pts, int shift) {
 // A cell side for which the occupied cells hold a few points each: large enough
 // that a point's k nearest usually lie in its 3x3x3 block of cells, small enough
 // that the block holds few others.  Starts from a surface's density and adjusts.
-void bucket_points(const std::vector<Vec3i>& pts, const std::vector<uint32_t>& in_rank_order, int k, CellGrid& g) {
+void bucket_points(const std::vector<Vec3i>& pts, const std::vector<uint32_t>& rank, int k, CellGrid& g) {
   int32_t lo = INT32_MAX, hi = 0;
   for (const Vec3i& p : pts) { lo = std::min({lo, p.x, p.y, p.z}); hi = std::max({hi, p.x, p.y, p.z}); }
   const double extent = double(hi - lo) + 1.0;
@@ -173,7 +186,7 @@ void bucket_points(const std::vector<Vec3i>& pts, const std::vector<uint32_t>& i
     if (per_cell > high && moved <= 0 && shift > min_shift) { --shift; moved = -1; continue; }
     break;
   }
-  bucket(pts, in_rank_order, shift, g);
+  bucket(pts, rank, shift, g);
 }
 
 // The k nearest others of each point from the 3x3x3 block of cells around it (or
@@ -185,9 +198,9 @@ void bucket_points(const std::vector<Vec3i>& pts, const std::vector<uint32_t>& i
 // widest block ask KdSearch, built only then.
 class CellSearch {
  public:
-  CellSearch(const std::vector<Vec3i>& pts, const std::vector<uint32_t>& in_rank_order, int k, NearestNeighbours& nn)
+  CellSearch(const std::vector<Vec3i>& pts, const std::vector<uint32_t>& rank, int k, NearestNeighbours& nn)
       : pts_(pts), k_(k), nn_(nn), kd_(pts, k) {
-    bucket_points(pts, in_rank_order, k, g_);
+    bucket_points(pts, rank, k, g_);
   }
 
   // Every point, on up to `threads` threads.  Each takes a contiguous run of cells
@@ -425,7 +438,7 @@ class CellSearch {
   CellGrid g_;
 };
 
-NearestNeighbours nearest_neighbours(const std::vector<Vec3i>& pts, const std::vector<uint32_t>& in_rank_order, int k,
+NearestNeighbours nearest_neighbours(const std::vector<Vec3i>& pts, const std::vector<uint32_t>& rank, int k,
                                      int threads) {
   NearestNeighbours nn;
   const size_t n = pts.size();
@@ -438,7 +451,7 @@ NearestNeighbours nearest_neighbours(const std::vector<Vec3i>& pts, const std::v
     for (uint32_t i = 0; i < n; ++i) nn.count[i] = kd.query(i, k, nn.index.data() + size_t(i) * size_t(k));
     return nn;
   }
-  CellSearch search(pts, in_rank_order, k, nn);
+  CellSearch search(pts, rank, k, nn);
   search.run(threads);
   return nn;
 }
@@ -550,37 +563,36 @@ void minimum_spanning_forest(const std::vector<Vec3i>& pts, const EdgeGraph& g, 
 
 }  // namespace
 
-std::vector<uint32_t> by_rank(const std::vector<uint32_t>& rank, size_t n) {
-  std::vector<uint32_t> order(n);
-  if (rank.empty()) std::iota(order.begin(), order.end(), 0u);
-  else for (uint32_t v = 0; v < n; ++v) order[rank[v]] = v;
-  return order;
-}
-
 EdgeGraph build_edge_graph(const std::vector<Vec3i>& pts, int k, int threads, const std::vector<uint32_t>& rank) {
   const uint32_t n = uint32_t(pts.size());
-  const std::vector<uint32_t> in_rank_order = by_rank(rank, n);
   EdgeGraph g;
   {
-    NearestNeighbours nn = nearest_neighbours(pts, in_rank_order, k, threads);
+    NearestNeighbours nn = nearest_neighbours(pts, rank, k, threads);
     symmetric_rows(pts, nn, g, threads);
   }
   DisjointSets sets(n);
   std::vector<int64_t> longest(n, 0);  // indexed by representative
   minimum_spanning_forest(pts, g, sets, longest);
 
+  // The parts in the order of their smallest rank, each rooted there: every set's
+  // point of smallest rank first, in one pass in storage order, then the sets by it.
   g.part.resize(n);
-  std::vector<uint32_t> part_of_rep(n, UINT32_MAX);
-  std::vector<int64_t> part_L2;
-  for (uint32_t v : in_rank_order) {
-    uint32_t r = sets.find(v);
-    if (part_of_rep[r] == UINT32_MAX) {
-      part_of_rep[r] = uint32_t(g.part_root.size());
-      g.part_root.push_back(v);  // v is the smallest rank of its part
-      part_L2.push_back(longest[r]);
-    }
-    g.part[v] = part_of_rep[r];
+  auto rank_of = [&](uint32_t v) { return rank.empty() ? v : rank[v]; };
+  std::vector<uint32_t> root_of_rep(n, UINT32_MAX), reps;
+  for (uint32_t v = 0; v < n; ++v) {
+    const uint32_t r = sets.find(v);
+    if (root_of_rep[r] == UINT32_MAX) reps.push_back(r);
+    if (root_of_rep[r] == UINT32_MAX || rank_of(v) < rank_of(root_of_rep[r])) root_of_rep[r] = v;
   }
+  std::sort(reps.begin(), reps.end(), [&](uint32_t a, uint32_t b) { return rank_of(root_of_rep[a]) < rank_of(root_of_rep[b]); });
+  std::vector<uint32_t>& part_of_rep = root_of_rep;  // reused: each set's root is read before its part is written
+  std::vector<int64_t> part_L2;
+  for (const uint32_t r : reps) {
+    g.part_root.push_back(root_of_rep[r]);
+    part_L2.push_back(longest[r]);
+    part_of_rep[r] = uint32_t(g.part_root.size() - 1);
+  }
+  for (uint32_t v = 0; v < n; ++v) g.part[v] = part_of_rep[sets.find(v)];
   for (int64_t l2 : part_L2) g.part_L.push_back(std::sqrt(double(l2)));
 
   // Keep the edges no longer than their part's L: a prefix of each sorted row.

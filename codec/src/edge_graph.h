@@ -45,7 +45,4 @@ struct EdgeGraph {
 EdgeGraph build_edge_graph(const std::vector<Vec3i>& points, int neighbours = kNeighbours, int threads = 1,
                            const std::vector<uint32_t>& rank = {});
 
-// The points' indices in rank order: the inverse of `rank`, or 0 .. n-1 if it is empty.
-std::vector<uint32_t> by_rank(const std::vector<uint32_t>& rank, size_t n);
-
 }  // namespace ptz

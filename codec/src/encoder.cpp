@@ -63,6 +63,22 @@ inline uint64_t spread3(uint32_t v) {
   return x;
 }
 
+inline uint32_t compact3(uint64_t x) {  // the inverse of spread3
+  x &= 0x1249249249249249ull;
+  x = (x | x >> 2) & 0x10C30C30C30C30C3ull;
+  x = (x | x >> 4) & 0x100F00F00F00F00Full;
+  x = (x | x >> 8) & 0x1F0000FF0000FFull;
+  x = (x | x >> 16) & 0x1F00000000FFFFull;
+  x = (x | x >> 32) & 0x1FFFFF;
+  return uint32_t(x);
+}
+inline uint64_t morton_key(const Vec3i& p) {
+  return spread3(uint32_t(p.x)) << 2 | spread3(uint32_t(p.y)) << 1 | spread3(uint32_t(p.z));
+}
+inline Vec3i morton_point(uint64_t k) {
+  return {int32_t(compact3(k >> 2)), int32_t(compact3(k >> 1)), int32_t(compact3(k))};
+}
+
 // A chunk's points in Morton (Z-order) order, with each point's rank in the (x,
 // y, z) order of `u`.  Every later stage reads its points' neighbours, and in
 // (x, y, z) order a neighbour one step along x lies a whole slab of the cloud
@@ -75,21 +91,23 @@ UniquePoints in_morton_order(UniquePoints u, int bits, std::vector<uint32_t>& ra
   std::vector<uint64_t> keys(n);
   rank.resize(n);
   for (size_t i = 0; i < n; ++i) {
-    const Vec3i& p = u.points[i];
-    keys[i] = spread3(uint32_t(p.x)) << 2 | spread3(uint32_t(p.y)) << 1 | spread3(uint32_t(p.z));
+    keys[i] = morton_key(u.points[i]);
     rank[i] = uint32_t(i);
   }
   radix_sort(keys, 3 * bits, &rank);
+  // The points come back from their keys in order, rather than from `u` by rank,
+  // which would read it all over (a large cloud's points do not stay in the caches).
+  u.points.assign(n, Vec3i{});
+  for (size_t v = 0; v < n; ++v) u.points[v] = morton_point(keys[v]);
   keys = {};
-  UniquePoints m;
-  m.points.resize(n);
-  m.extra.resize(n);
-  m.has_duplicates = u.has_duplicates;
-  for (size_t v = 0; v < n; ++v) {
-    m.points[v] = u.points[rank[v]];
-    m.extra[v] = u.extra[rank[v]];
+  if (u.has_duplicates) {
+    std::vector<uint32_t> extra(n);
+    for (size_t v = 0; v < n; ++v) extra[v] = u.extra[rank[v]];
+    u.extra.swap(extra);
+  } else {
+    u.extra.assign(n, 0);
   }
-  return m;
+  return u;
 }
 
 // What every candidate encoding shares: the forest with each vertex's edge and
