@@ -26,6 +26,7 @@
 //   encode    speed = N / wall time of the encoder process and peak memory = "Maximum resident set
 //             size" (/usr/bin/time -v) / N, for ptz --coder auto and both Draco levels, all three
 //             reading the same float32 PLY (so parsing costs are alike).  Includes process start-up.
+//             N rounds, the three encoders interleaved within each round; figure = median over rounds.
 import fs from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
@@ -299,8 +300,21 @@ for (const { name, src, set } of inputs) {
     run(process.execPath, [path.join(ROOT, 'tools', 'ply-float.mjs'), t('dec.ply'), t('f32.ply')]);
 
     // Draco (live) and a ptz encode of the very same float32 PLY, for speed and memory.
-    row.draco = { seq: await dracoEncode(t('f32.ply'), t('seq.drc'), 0, tmp), kd: await dracoEncode(t('f32.ply'), t('kd.drc'), 7, tmp) };
-    row.ptzF32 = await ptzEncode(t('f32.ply'), t('f32.ptz'), 'auto', tmp);
+    // `runs` rounds, the three encoders in turn in each; the median wall time and peak memory of each.
+    const encodes = { seq: [], kd: [], ptz: [] };
+    for (let i = 0; i < runs; i++) {
+      encodes.seq.push(await dracoEncode(t('f32.ply'), t('seq.drc'), 0, tmp));
+      encodes.kd.push(await dracoEncode(t('f32.ply'), t('kd.drc'), 7, tmp));
+      encodes.ptz.push(await ptzEncode(t('f32.ply'), t('f32.ptz'), 'auto', tmp));
+    }
+    const medianRun = (what, rs) => {
+      if (rs.some((x) => x.bytes !== rs[0].bytes)) throw new Error(`${name}: ${what} wrote ${rs.map((x) => x.bytes).join(', ')} bytes in its ${rs.length} runs`);
+      const rss = rs.map((x) => x.maxRss);
+      return { ...rs[0], wallS: median(rs.map((x) => x.wallS)), maxRss: rss.includes(null) ? null : median(rss),
+        wallRunsS: rs.map((x) => +x.wallS.toFixed(4)) };
+    };
+    row.draco = { seq: medianRun('draco_encoder -cl 0', encodes.seq), kd: medianRun('draco_encoder -cl 7', encodes.kd) };
+    row.ptzF32 = medianRun('ptz encode', encodes.ptz);
     if (row.ptzF32.points !== N) throw new Error(`${name}: ptz read ${row.ptzF32.points} points from the float32 PLY, ${N} from the source`);
 
     // Quoted figures.
@@ -401,7 +415,7 @@ lines.push(`machine: ${machine.nproc} CPUs (nproc), ${machine.arch}, ${machine.c
   `date ${started.toISOString()}; load average (1/5/15 min) before ${loadBefore.join(' ')}, after ${loadAfter.join(' ')}; ` +
   `${seconds.toFixed(0)} s.`);
 lines.push(`Speed figures are noisy (shared machine, one run of this script): compare only ratios within the run. ` +
-  `Decode = median of ${runs} interleaved rounds; encode = one run each.`);
+  `Decode and encode = median of ${runs} interleaved rounds.`);
 lines.push('');
 lines.push(`## Bits per point (8 x bytes / N, the same N for every column; bold = smallest of ptz auto / Draco / G-PCC)`);
 lines.push('');
@@ -447,7 +461,7 @@ lines.push(`ptz native = \`ptz decode --runs ${runs}\` (in-process median; bytes
   `after ${WARMUP} warm-ups. Ratios = ptz / Draco (> 1: ptz faster). total = all points / sum of median ms. ` +
   '"~" = median reading under 10 timer ticks (ptz 0.1 ms, Draco 1 ms): coarse; ">x" = Draco printed 0 ms.');
 lines.push('');
-lines.push('## Encode speed and peak memory (same float32 PLY input for all three; one run each)');
+lines.push(`## Encode speed and peak memory (same float32 PLY input for all three; median of ${runs} interleaved rounds)`);
 lines.push('');
 lines.push('| model | N | ptz auto pts/s | Draco kd pts/s | Draco seq pts/s | ptz/Draco kd | ptz auto maxRSS B/pt | Draco kd maxRSS B/pt | Draco seq maxRSS B/pt |');
 lines.push('|---|---:|---:|---:|---:|---:|---:|---:|---:|');
@@ -508,7 +522,7 @@ const result = {
     decode: `median over ${runs} interleaved rounds; ptzNative = ptz decode --runs ${runs} in-process median, ptzNative1 = --runs 1; ` +
       'dracoKd/Seq = draco_decoder own ms (1 ms resolution); ptzWasm = decode() to float32 (no copy out); ' +
       `draco3d = DecodeArrayToPointCloud only; WASM after ${WARMUP} warm-ups`,
-    encode: 'pointsPerS = N / wall time of the encoder process on the same float32 PLY; bytesPerPoint = maxRSS / N (/usr/bin/time -v)',
+    encode: 'pointsPerS = N / median wall time of the encoder process (runs interleaved rounds) on the same float32 PLY; bytesPerPoint = median maxRSS / N (/usr/bin/time -v)',
   },
   warnings, models: rows, totals,
 };

@@ -67,13 +67,14 @@ void* map_aligned(std::size_t n) {
 // remaining 4,000 faults -> 2,150, encoding about 9% faster, 0.7 MB more resident.)
 //
 // The heap itself then grows in steps of kHeapStep, and every new stretch is marked
-// for huge pages before malloc hands out any of it (advise_heap, after each
-// malloc), so that the many blocks under kMapFrom fault in 2 MiB at a time too.
-// A 4 KiB fault costs about 12 us on this project's machine, a 2 MiB one about
-// 130 us (a loop touching one byte per page of a fresh mapping).  igea: 2,676
-// faults -> 1,256 and encoding about 5% faster (median of 10 interleaved runs),
-// the same resident size; the radial coder's table of shells, 3 MB of small
-// blocks, had been a quarter of the faults.  (glibc's glibc.malloc.hugetlb=1
+// for huge pages as soon as malloc has taken it (advise_heap, after each malloc,
+// before the block is used; only the page of malloc's own header after the block
+// may already be in), so that the many blocks under kMapFrom fault in 2 MiB at a
+// time too.  A 4 KiB fault costs about 12 us on this project's machine, a 2 MiB one
+// about 130 us (a loop touching one byte per page of a fresh mapping).  igea: 2,676
+// faults -> 1,256 and encoding about 4% faster (median of 10 interleaved runs), for
+// 3 MB more resident (a 2 MiB page is resident whole); the radial coder's table of
+// shells, 3 MB of small blocks, had been a quarter of the faults.  (glibc's glibc.malloc.hugetlb=1
 // tunable does the same, but a program cannot set it for itself.)  Helper
 // threads' malloc arenas are mappings of their own, and keep 4 KiB pages.
 constexpr std::size_t kHeapStep = std::size_t(16) << 20;
