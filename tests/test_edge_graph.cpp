@@ -92,7 +92,8 @@ TEST_CASE("edge graph: each row holds exactly the points nearer than the k-th ne
   // Ties aside, a point's k nearest are exact: every point strictly nearer than its
   // k-th nearest is among them (and in its row, if no longer than L), and no other
   // point that near is in the row (a mirrored edge that short would be a k nearest).
-  for (const std::vector<Vec3i>& pts : {scattered(1500), patch_and_outliers(), line_and_cluster(), grid_sheet(40, 30)}) {
+  for (const std::vector<Vec3i>& pts :
+       {scattered(1500), patch_and_outliers(), line_and_cluster(), grid_sheet(40, 30)}) {
     const EdgeGraph g = build_edge_graph(pts, kNeighbours, 2);
     const size_t n = pts.size();
     size_t checked = 0, mismatched = 0;

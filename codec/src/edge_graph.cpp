@@ -192,8 +192,8 @@ void bucket_points(const std::vector<Vec3i>& pts, const std::vector<uint32_t>& r
 // The k nearest others of each point from the 3x3x3 block of cells around it (or
 // a wider block where that may miss one), by exact integer distance, equal
 // distances in cell order (cells in key order, each cell's points in rank order):
-// a point's neighbour set is the same whichever thread finds it.  (Ties used to go to the k-d tree, whose order only the tree knows: on
-// grid data neighbours often tie, and building the tree for them cost a third as
+// a point's neighbour set is the same whichever thread finds it.  (Ties used to go
+// to the k-d tree, whose order only the tree knows: on grid data neighbours often tie, and building the tree for them cost a third as
 // much as the whole cell search on igea.)  Points whose nearest may lie beyond the
 // widest block ask KdSearch, built only then.
 class CellSearch {
@@ -236,7 +236,8 @@ class CellSearch {
       for (size_t& c : cursor_) c = 0;
       for (size_t c = first; c < last; ++c) {
         gather_block(c);
-        for (uint32_t p = g.cell_start[c]; p < g.cell_start[c + 1]; ++p) s_.search_point(p, cells_, cell_count_, near_count_, wide_);
+        for (uint32_t p = g.cell_start[c]; p < g.cell_start[c + 1]; ++p)
+          s_.search_point(p, cells_, cell_count_, near_count_, wide_);
       }
     }
 
@@ -262,8 +263,8 @@ class CellSearch {
           for (size_t q = at; q < g.cell_key.size() && g.cell_key[q] <= first + 2; ++q) {
             const int dz = int(g.cell_key[q] - first);  // 0 to 2, as dx and dy
             const int away = (dx != 1) + (dy != 1) + (dz != 1);
-            by_class[kStart[away] + filled[away]++] = {g.cell_start[q], g.cell_start[q + 1], int8_t(dx - 1), int8_t(dy - 1),
-                                                       int8_t(dz - 1)};
+            by_class[kStart[away] + filled[away]++] = {g.cell_start[q], g.cell_start[q + 1], int8_t(dx - 1),
+                                                       int8_t(dy - 1), int8_t(dz - 1)};
           }
         }
       cell_count_ = 0;
@@ -294,8 +295,8 @@ class CellSearch {
   // insertion: with W fixed the list lives in registers.  The point itself
   // (distance 0) wraps round to UINT64_MAX.
   template <size_t W>
-  void nearest(const Range* runs, size_t count, size_t /*near: all runs are tested*/, int32_t px, int32_t py, int32_t pz,
-               uint64_t* out) const {
+  void nearest(const Range* runs, size_t count, size_t /*near: every run is tested*/, int32_t px, int32_t py,
+               int32_t pz, uint64_t* out) const {
     const size_t want = W ? W : size_t(k_) + 1;
     uint64_t top[W ? W : kMaxWant];
     for (size_t j = 0; j < want; ++j) top[j] = UINT64_MAX;
@@ -394,7 +395,8 @@ class CellSearch {
   // The k + 1 nearest in the given cells (BlockCell) or runs of cells (Range)
   // `reach` around point s.
   template <class Cells>
-  Outcome search(uint32_t s, const Cells* cells, size_t count, size_t near, int reach, uint64_t* top, size_t& got) const {
+  Outcome search(uint32_t s, const Cells* cells, size_t count, size_t near, int reach, uint64_t* top,
+                 size_t& got) const {
     const int32_t px = g_.x[s], py = g_.y[s], pz = g_.z[s];
     const size_t want = size_t(k_) + 1;  // one more than kept: all of the k nearest are then provably in the block
     if (want == kWant) nearest<kWant>(cells, count, near, px, py, pz, top);
@@ -584,7 +586,8 @@ EdgeGraph build_edge_graph(const std::vector<Vec3i>& pts, int k, int threads, co
     if (root_of_rep[r] == UINT32_MAX) reps.push_back(r);
     if (root_of_rep[r] == UINT32_MAX || rank_of(v) < rank_of(root_of_rep[r])) root_of_rep[r] = v;
   }
-  std::sort(reps.begin(), reps.end(), [&](uint32_t a, uint32_t b) { return rank_of(root_of_rep[a]) < rank_of(root_of_rep[b]); });
+  std::sort(reps.begin(), reps.end(),
+            [&](uint32_t a, uint32_t b) { return rank_of(root_of_rep[a]) < rank_of(root_of_rep[b]); });
   std::vector<uint32_t>& part_of_rep = root_of_rep;  // reused: each set's root is read before its part is written
   std::vector<int64_t> part_L2;
   for (const uint32_t r : reps) {

@@ -171,10 +171,10 @@ class EdgeCost {
 
 class TreeBuilder {
  public:
-  TreeBuilder(const std::vector<Vec3i>& pts, const EdgeGraph& g, const TreeCost& cost, const std::vector<uint32_t>& rank,
-              SpanningForest& f)
-      : cost_(cost), pts_(pts), g_(g), rank_(rank), f_(f), edge_(f.edge), normal_(f.normal), best_(pts.size(), INFINITY),
-        parent_of_(pts.size(), kNoParent) {
+  TreeBuilder(const std::vector<Vec3i>& pts, const EdgeGraph& g, const TreeCost& cost,
+              const std::vector<uint32_t>& rank, SpanningForest& f)
+      : cost_(cost), pts_(pts), g_(g), rank_(rank), f_(f), edge_(f.edge), normal_(f.normal),
+        best_(pts.size(), INFINITY), parent_of_(pts.size(), kNoParent) {
     edge_.assign(pts.size(), Vec3i{});
     normal_.assign(pts.size(), kRootNormal);
   }
