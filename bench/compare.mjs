@@ -309,9 +309,11 @@ for (const { name, src, set } of inputs) {
     }
     const medianRun = (what, rs) => {
       if (rs.some((x) => x.bytes !== rs[0].bytes)) throw new Error(`${name}: ${what} wrote ${rs.map((x) => x.bytes).join(', ')} bytes in its ${rs.length} runs`);
-      const rss = rs.map((x) => x.maxRss);
-      return { ...rs[0], wallS: median(rs.map((x) => x.wallS)), maxRss: rss.includes(null) ? null : median(rss),
-        wallRunsS: rs.map((x) => +x.wallS.toFixed(4)) };
+      // Every timing and memory field is the median over the runs (null if a run lacks it).
+      const med = (k) => (rs.some((x) => x[k] == null) ? null : median(rs.map((x) => x[k])));
+      const out = { ...rs[0], wallS: med('wallS'), maxRss: med('maxRss'), wallRunsS: rs.map((x) => +x.wallS.toFixed(4)) };
+      for (const k of ['inProcessS', 'ownMs']) if (k in out) out[k] = med(k);
+      return out;
     };
     row.draco = { seq: medianRun('draco_encoder -cl 0', encodes.seq), kd: medianRun('draco_encoder -cl 7', encodes.kd) };
     row.ptzF32 = medianRun('ptz encode', encodes.ptz);

@@ -92,9 +92,7 @@ int measure(const std::string& path, const BenchArgs& a, Row& row, std::string& 
     if (best.empty() || out.size() < best.size()) {
       best = out;
       row.correction = st.mean_correction;
-      // Shares of the points coded with a predictor (all but the roots), as info prints them.
-      const uint64_t predicted = st.predictors[0] + st.predictors[1] + st.predictors[2] + st.predictors[3];
-      for (int p = 0; p < 4; ++p) row.predictors[p] = predicted ? 100.0 * st.predictors[p] / double(predicted) : 0.0;
+      predictor_percent(st.predictors, row.predictors);
     }
   }
   std::vector<double> times;
@@ -129,8 +127,8 @@ std::string cell(const PaperTable& paper, const std::string& model, const std::s
 
 int run_bench(const BenchArgs& a) {
   // Refused before the measuring, not after it (as encode and decode refuse).
-  if (!a.json_output.empty() && a.json_output != "-" && file_exists(a.json_output) && !a.force) {
-    std::fprintf(stderr, "ptz: %s: already exists (use -f to overwrite)\n", a.json_output.c_str());
+  if (const std::string e = would_clobber(a.json_output, a.force); !e.empty()) {
+    std::fprintf(stderr, "ptz: %s\n", e.c_str());
     return kIoError;
   }
   PaperTable paper;

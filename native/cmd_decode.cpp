@@ -6,8 +6,6 @@
 #include <chrono>
 #include <cstdio>
 
-#include <unistd.h>
-
 #include "batch.h"
 #include "commands.h"
 #include "files.h"
@@ -31,9 +29,9 @@ std::string output_for(const DecodeArgs& a, const std::string& in) {
 
 void decode_one(const DecodeArgs& a, Job& job) {
   for (const std::string& o : {job.output, job.raw_grid})
-    if (!o.empty() && o != "-" && file_exists(o) && !a.force) {
+    if (std::string e = would_clobber(o, a.force); !e.empty()) {
       job.exit = kIoError;
-      job.error = o + ": already exists (use -f to overwrite)";
+      job.error = std::move(e);
       return;
     }
   std::vector<uint8_t> bytes;
@@ -100,10 +98,7 @@ int run_decode(const DecodeArgs& a) {
     std::fprintf(stderr, "ptz: -o - and --raw-grid - would both write to standard output\n");
     return kUsage;
   }
-  if ((a.output == "-" || a.raw_grid == "-") && isatty(STDOUT_FILENO)) {  // refused now, not after decoding
-    std::fprintf(stderr, "ptz: refusing to write binary data to a terminal\n");
-    return kUsage;
-  }
+  if ((a.output == "-" || a.raw_grid == "-") && refuse_binary_on_terminal()) return kUsage;  // now, not after decoding
   if (!a.output.empty() && !a.raw_grid.empty() && a.output != "-" &&
       canonical_output(a.output) == canonical_output(a.raw_grid)) {
     std::fprintf(stderr, "ptz: -o and --raw-grid name the same file\n");

@@ -37,9 +37,9 @@ void show_stage(bool on, const Job& job, const char* stage) {
 
 void encode_one(const EncodeArgs& a, uint64_t memory_limit, int candidate_threads, bool stages, Job& job) {
   auto t0 = std::chrono::steady_clock::now();
-  if (job.output != "-" && file_exists(job.output) && !a.force) {
+  if (std::string e = would_clobber(job.output, a.force); !e.empty()) {
     job.exit = kIoError;
-    job.error = job.output + ": already exists (use -f to overwrite)";
+    job.error = std::move(e);
     return;
   }
   if (std::string why = unreadable(job.input); !why.empty()) { job.exit = kIoError; job.error = why; return; }
@@ -99,18 +99,11 @@ std::string trees_kept(const EncodeStats& s) {
   return out;
 }
 
-// Each predictor's share of the points coded with one (every unique point but the
-// roots), as info and bench print it: percentages that add up to 100.
-void predictor_percent(const EncodeStats& s, double out[4]) {
-  const uint64_t predicted = s.predictors[0] + s.predictors[1] + s.predictors[2] + s.predictors[3];
-  for (int p = 0; p < 4; ++p) out[p] = predicted ? 100.0 * s.predictors[p] / double(predicted) : 0.0;
-}
-
 std::string details(const Job& j) {
   const EncodeStats& s = j.stats;
   const double n = double(s.points);
   double pp[4];
-  predictor_percent(s, pp);
+  predictor_percent(s.predictors, pp);
   char buf[640];
   std::snprintf(buf, sizeof buf,
                 "  unique %llu, chunks %u, parts %llu, L %.1f, predictors B %.1f%% L %.1f%% R %.1f%% F %.1f%%, correction %.2f,"
@@ -143,7 +136,7 @@ void json_job(Json& js, const Job& j) {
     js.field("L", s.max_L);
     js.field("correction", s.mean_correction);
     double predictors[4];  // B, L, R, F
-    predictor_percent(s, predictors);
+    predictor_percent(s.predictors, predictors);
     js.array_field("predictors_percent", predictors);
     js.field("spanning_tree", trees_kept(s));
     js.field("seconds", j.seconds);
@@ -166,10 +159,7 @@ int run_encode(const EncodeArgs& a) {
     std::fprintf(stderr, "ptz: --json and -o - would both write to standard output\n");
     return kUsage;
   }
-  if (a.output == "-" && isatty(STDOUT_FILENO)) {  // refused now, not after the encoding
-    std::fprintf(stderr, "ptz: refusing to write binary data to a terminal\n");
-    return kUsage;
-  }
+  if (a.output == "-" && refuse_binary_on_terminal()) return kUsage;  // now, not after the encoding
   std::vector<Job> jobs(a.inputs.size());
   for (size_t i = 0; i < jobs.size(); ++i) {
     jobs[i].input = a.inputs[i];

@@ -36,8 +36,8 @@ int describe(const std::string& path, Info& info, std::string& err) {
 void print_text(const std::string& path, const Info& i) {
   const Header& h = i.h;
   const double n = double(h.points);
-  uint64_t predicted = i.ds.predictors[0] + i.ds.predictors[1] + i.ds.predictors[2] + i.ds.predictors[3];
-  double np = predicted ? double(predicted) : 1;
+  double pp[4];
+  predictor_percent(i.ds.predictors, pp);
   std::printf("%s\n", path.c_str());
   std::printf("  format       ptz version %d, %s coder, %s contexts\n", h.version, coder_name(h.coder),
               h.contexts == ContextSet::rich ? "rich" : "simple");
@@ -54,8 +54,7 @@ void print_text(const std::string& path, const Info& i) {
               8.0 * h.duplicate_bytes / n,
               8.0 * (h.file_bytes - h.tree_bytes - h.geometry_bytes - h.duplicate_bytes) / n);
   std::printf("  predictors   base %.1f%%, left %.1f%%, right %.1f%%, forward %.1f%%\n",
-              100.0 * i.ds.predictors[0] / np, 100.0 * i.ds.predictors[1] / np, 100.0 * i.ds.predictors[2] / np,
-              100.0 * i.ds.predictors[3] / np);
+              pp[0], pp[1], pp[2], pp[3]);
   std::printf("  L            %.2f grid steps (largest per-tree bound)\n", double(h.max_L));
 }
 

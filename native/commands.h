@@ -1,5 +1,7 @@
 // The subcommands of the ptz tool.  Each returns a process exit code (files.h).
 #pragma once
+#include <array>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -8,6 +10,15 @@
 namespace ptz::cli {
 
 struct Verbosity { bool quiet = false, verbose = false, json = false; };
+
+// Each predictor's share of the points coded with one (every unique point but the
+// roots), from the B, L, R, F counts of EncodeStats or DecodeStats: percentages
+// that add up to 100 (all 0 when no point was predicted).  Encode, info and bench
+// print these.
+inline void predictor_percent(const std::array<uint64_t, 4>& counts, double out[4]) {
+  const uint64_t predicted = counts[0] + counts[1] + counts[2] + counts[3];
+  for (int p = 0; p < 4; ++p) out[p] = predicted ? 100.0 * double(counts[p]) / double(predicted) : 0.0;
+}
 
 struct EncodeArgs {
   std::vector<std::string> inputs;

@@ -107,6 +107,17 @@ const mode_t kUmask = [] {
 }();
 }  // namespace
 
+std::string would_clobber(const std::string& path, bool force) {
+  if (force || path.empty() || path == "-" || !file_exists(path)) return "";
+  return path + ": already exists (use -f to overwrite)";
+}
+
+bool refuse_binary_on_terminal() {
+  if (!isatty(STDOUT_FILENO)) return false;
+  std::fprintf(stderr, "ptz: refusing to write binary data to a terminal\n");
+  return true;
+}
+
 bool write_file_atomic(const std::string& path, const std::vector<uint8_t>& data, std::string& error) {
   if (path == "-") {
     if (isatty(STDOUT_FILENO)) { error = "refusing to write binary data to a terminal"; return false; }

@@ -17,6 +17,14 @@ bool read_file(const std::string& path, std::vector<uint8_t>& out, std::string& 
 // to standard output (refused when it is a terminal).
 bool write_file_atomic(const std::string& path, const std::vector<uint8_t>& data, std::string& error);
 
+// Whether binary output to standard output ("-") must be refused because it is a
+// terminal; says so on stderr.  Commands ask before doing any work.
+bool refuse_binary_on_terminal();
+
+// Why writing `path` is refused before any work ("" if it is not): the file exists
+// and -f was not given.  "" (no output) and "-" (standard output) never are.
+std::string would_clobber(const std::string& path, bool force);
+
 // Why `path` cannot be read as an input file ("" if it can): missing, a directory,
 // no permission.  Checked before reading so that such a file is an I/O error (exit 3).
 std::string unreadable(const std::string& path);

@@ -11,10 +11,10 @@
 using namespace ptz::cli;
 
 namespace {
-void add_verbosity(CLI::App* app, Verbosity& v, bool json) {
+void add_verbosity(CLI::App* app, Verbosity& v) {
   app->add_flag("-q,--quiet", v.quiet, "Print errors only");
   app->add_flag("-v,--verbose", v.verbose, "Print more detail");
-  if (json) app->add_flag("--json", v.json, "Print machine-readable JSON");
+  app->add_flag("--json", v.json, "Print machine-readable JSON");
 }
 }  // namespace
 
@@ -53,7 +53,7 @@ int main(int argc, char** argv) {
                 "Refuse inputs whose encoding would need more MiB than this (0 or unset: 80% of RAM / jobs)")
       ->check(CLI::NonNegativeNumber & CLI::Range(uint64_t(0), uint64_t(1) << 30));  // 1 PiB; MiB << 20 stays in 64 bits
   e->add_flag("-f,--force", enc.force, "Overwrite existing outputs");
-  add_verbosity(e, enc.say, true);
+  add_verbosity(e, enc.say);
 
   DecodeArgs dec;
   CLI::App* d = app.add_subcommand("decode", "Decode .ptz files to binary PLY");

@@ -137,7 +137,7 @@ TEST_CASE("chunks: a cut never splits one coordinate, so slabs may be fewer than
   CHECK(decoded_grid(c) == expected_grid(p, c.header));
 }
 
-TEST_CASE("chunks: decode_chunks gives a range of chunks; a partition's ranges in order are decode()", "[chunks]") {
+TEST_CASE("chunks: decode_chunks gives a range of chunks, and a partition's ranges in order are decode()", "[chunks]") {
   const Points p = concat(wavy_grid(120, 100), plane_grid(20, 20, 0.01));  // a sheet and a plane across it: 12,400 points
   const Encoded e = encode_chunked(p, 2000, ptz::Coder::radial);
   ptz::Header h;

@@ -62,7 +62,7 @@ struct TempDir {
     std::vector<std::string> names;
     DIR* d = opendir(path.c_str());
     while (dirent* e = d ? readdir(d) : nullptr)
-      if (e->d_name[0] != '.') names.push_back(e->d_name);
+      if (std::strcmp(e->d_name, ".") != 0 && std::strcmp(e->d_name, "..") != 0) names.push_back(e->d_name);
     if (d) closedir(d);
     return names;
   }
@@ -386,8 +386,8 @@ TEST_CASE("cli: predictor shares add up to 100% with duplicates and several tree
   for (int i = 0; i < 20; ++i) xyz += std::to_string(500 + 40 * i) + " 0 0\n";  // lone points: trees of their own
   const std::string in = t.file("d.xyz", xyz);
   const std::string json = ptz_stdout("encode --json -q " + quote(in) + " -o " + quote(t.at("d.ptz")));
-  std::string list = json.substr(json.find("\"predictors_percent\":[") + 22);
-  list = list.substr(0, list.find(']'));
+  std::string list = json_raw(json, "predictors_percent");
+  list = list.substr(1, list.size() - 2);  // inside the brackets
   double sum = 0;
   for (size_t at = 0; at < list.size();) {
     size_t end = list.find(',', at);

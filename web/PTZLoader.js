@@ -125,7 +125,7 @@ class PTZLoader extends Loader {
   // the chunks with about the same number of points, joined in chunk order.  Each
   // worker gets its own copy of the file: workers share no memory.
   _decode(buffer, quantized) {
-    const split = buffer instanceof ArrayBuffer && this.workerLimit > 1 ? chunkRanges(buffer, this.workerLimit) : null;
+    const split = this.workerLimit > 1 ? chunkRanges(buffer, this.workerLimit) : null;  // callers checked the buffer
     if (!split) return this._runTask(buffer, quantized ? { quantized: true } : {});
     const { ranges, points } = split;
     const copies = ranges.map((_, i) => (i === ranges.length - 1 ? buffer : buffer.slice(0)));

@@ -122,8 +122,7 @@ async function handle(message) {
 self.onmessage = (event) => {
   const message = event.data || {};
   if (message.type === 'init') {
-    if (message.decoderPath !== decoderPath) modulePending = null;
-    decoderPath = message.decoderPath;
+    decoderPath = message.decoderPath;  // once: PTZLoader gives a new path to new workers
     // Load and warm up the decoder now, not on the first request; a failure here is
     // reported by that request, which retries the load.
     getModule().catch(() => {});

@@ -92,6 +92,13 @@ const material = new THREE.ShaderMaterial({
 });
 
 let points = null;
+// The cloud on screen goes, and its geometry's GPU buffers with it.
+function clearPoints() {
+  if (!points) return;
+  scene.remove(points);
+  points.geometry.dispose();
+  points = null;
+}
 let baseSize = 1;
 let generation = 0;
 const state = { state: 'idle' };
@@ -331,7 +338,7 @@ async function load(source) {
     const totalDecodeMs = performance.now() - t1;
     if (gen !== generation) { geometry.dispose(); return state; }   // a newer load won
 
-    if (points) { scene.remove(points); points.geometry.dispose(); }
+    clearPoints();
     points = new THREE.Points(geometry, material);
     scene.add(points);
     frame(geometry);
@@ -341,7 +348,7 @@ async function load(source) {
     const result = {
       state: 'done', src: name, points: count, bytes, bpp: count ? (bytes * 8) / count : 0,
       bits: info.bits, step: info.step, origin: info.origin, parts: info.parts, uniquePoints: info.uniquePoints,
-      downloadMs, decodeMs: info.decodeMs, copyMs: info.copyMs, roundTripMs: totalDecodeMs, workers: info.workers || 1,
+      downloadMs, decodeMs: info.decodeMs, copyMs: info.copyMs, roundTripMs: totalDecodeMs, workers: info.workers,
       mpps: info.decodeMs > 0 ? count / info.decodeMs / 1000 : undefined,
       glRenderer: glRendererName(),
       // Reading the pixels back stalls the GPU: only for tests (?test) or on demand (__ptzLitPixels()).
@@ -354,7 +361,7 @@ async function load(source) {
     const message = String(e && e.message || e);
     console.warn('ptz viewer:', message);   // a warning, not an error: bad input is an expected outcome
     // The previous cloud goes: left on screen it would pass for the file that failed.
-    if (points) { scene.remove(points); points.geometry.dispose(); points = null; render(); }
+    if (points) { clearPoints(); render(); }
     showError(message);
     showStats({});
     setState({ state: 'error', src: name, error: message });

@@ -36,7 +36,8 @@ struct EdgeGraph {
 
 // `points` must be distinct.  Every tie (equally near neighbours, the parts'
 // numbering and roots) is broken by `rank`, a permutation of the point indices, or
-// by index where it is empty: the graph of points stored in one order and ranked in
+// by index where it is empty, except among the neighbours of the few outliers the
+// k-d tree answers for, which come in its own order: the graph of points stored in one order and ranked in
 // another is that of the points stored in rank order, renumbered.  (The encoder
 // stores them in Morton order, for locality, and ranks them in (x, y, z) order.)
 // Parts are numbered by their smallest rank, and that point is the part's root.

@@ -97,15 +97,12 @@ UniquePoints in_morton_order(UniquePoints u, int bits, std::vector<uint32_t>& ra
   radix_sort(keys, 3 * bits, &rank);
   // The points come back from their keys in order, rather than from `u` by rank,
   // which would read it all over (a large cloud's points do not stay in the caches).
-  u.points.assign(n, Vec3i{});
   for (size_t v = 0; v < n; ++v) u.points[v] = morton_point(keys[v]);
   keys = {};
-  if (u.has_duplicates) {
+  if (u.has_duplicates) {  // else every count is 0, in any order
     std::vector<uint32_t> extra(n);
     for (size_t v = 0; v < n; ++v) extra[v] = u.extra[rank[v]];
     u.extra.swap(extra);
-  } else {
-    u.extra.assign(n, 0);
   }
   return u;
 }
