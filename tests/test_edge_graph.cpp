@@ -66,6 +66,31 @@ std::vector<Vec3i> line_and_cluster() {
   return sorted_unique(std::move(p));
 }
 
+// A dense sheet of spacing 1 beside a sparse one of spacing 4, far apart, the sparse
+// one across each of the three planes: the dense sheet sets the cells' size, and the
+// sparse sheet's nearest lie two cells away, where the search widens to the 5x5x5
+// block's shell (cells two away along z, or beside the point's column).
+std::vector<Vec3i> dense_and_sparse_sheet(int plane) {
+  std::vector<Vec3i> p;
+  for (int a = 0; a < 60; ++a)
+    for (int b = 0; b < 60; ++b) p.push_back({a, b, 0});
+  for (int a = 0; a < 20; ++a)
+    for (int b = 0; b < 20; ++b) {
+      if (plane == 0) p.push_back({1000 + 4 * a, 500 + 4 * b, 7});
+      if (plane == 1) p.push_back({1000 + 4 * a, 500, 7 + 4 * b});
+      if (plane == 2) p.push_back({1000, 500 + 4 * a, 7 + 4 * b});
+    }
+  return sorted_unique(std::move(p));
+}
+
+// The same with the axes turned, so that the wider searches run along each axis
+// (a block's cells lie in columns along z: each axis meets them differently).
+std::vector<Vec3i> turned(std::vector<Vec3i> p, int times) {
+  for (Vec3i& v : p)
+    for (int t = 0; t < times; ++t) v = {v.z, v.x, v.y};
+  return sorted_unique(std::move(p));
+}
+
 // The points a random permutation apart: stored in shuffled order, ranked by
 // their place in `pts`.
 struct Shuffled {
@@ -92,24 +117,35 @@ TEST_CASE("edge graph: each row holds exactly the points nearer than the k-th ne
   // Ties aside, a point's k nearest are exact: every point strictly nearer than its
   // k-th nearest is among them (and in its row, if no longer than L), and no other
   // point that near is in the row (a mirrored edge that short would be a k nearest).
+  // Every other entry of the row is within the k-th nearest of one of its ends (a
+  // wrong neighbour list shows up there: its missing point may still come back to
+  // the row as a mirrored edge, but the farther point that took its place does not).
   for (const std::vector<Vec3i>& pts :
-       {scattered(1500), patch_and_outliers(), line_and_cluster(), grid_sheet(40, 30)}) {
+       {scattered(1500), patch_and_outliers(), line_and_cluster(), turned(line_and_cluster(), 1),
+        turned(line_and_cluster(), 2), grid_sheet(40, 30), dense_and_sparse_sheet(0), dense_and_sparse_sheet(1),
+        dense_and_sparse_sheet(2)}) {
     const EdgeGraph g = build_edge_graph(pts, kNeighbours, 2);
     const size_t n = pts.size();
-    size_t checked = 0, mismatched = 0;
+    std::vector<int64_t> kth(n);
     for (uint32_t v = 0; v < n; ++v) {
       std::vector<int64_t> d;
       for (uint32_t w = 0; w < n; ++w)
         if (w != v) d.push_back(norm2(pts[w] - pts[v]));
       std::nth_element(d.begin(), d.begin() + (kNeighbours - 1), d.end());
-      const int64_t kth = d[kNeighbours - 1];
+      kth[v] = d[kNeighbours - 1];
+    }
+    size_t checked = 0, mismatched = 0, unjustified = 0;
+    for (uint32_t v = 0; v < n; ++v) {
       const int64_t L2 = int64_t(std::floor(g.part_L[g.part[v]] * g.part_L[g.part[v]] + 0.5));
       std::vector<uint32_t> expected;
       for (uint32_t w = 0; w < n; ++w)
-        if (w != v && norm2(pts[w] - pts[v]) < kth && norm2(pts[w] - pts[v]) <= L2) expected.push_back(w);
+        if (w != v && norm2(pts[w] - pts[v]) < kth[v] && norm2(pts[w] - pts[v]) <= L2) expected.push_back(w);
       std::vector<uint32_t> got;
-      for (uint32_t w : row(g, v))
-        if (norm2(pts[w] - pts[v]) < kth) got.push_back(w);
+      for (uint32_t w : row(g, v)) {
+        const int64_t d = norm2(pts[w] - pts[v]);
+        if (d < kth[v]) got.push_back(w);
+        unjustified += d > kth[v] && d > kth[w];
+      }
       std::sort(got.begin(), got.end());
       ++checked;
       mismatched += got != expected;
@@ -117,6 +153,7 @@ TEST_CASE("edge graph: each row holds exactly the points nearer than the k-th ne
     INFO(n << " points");
     CHECK(checked == n);
     CHECK(mismatched == 0);
+    CHECK(unjustified == 0);
   }
 }
 
@@ -144,4 +181,75 @@ TEST_CASE("edge graph: points stored in another order and ranked give the same g
     CHECK(rows);
     CHECK((b.part_L == a.part_L));
   }
+}
+
+namespace {
+
+// Two flat sheets far apart, one of spacing 1 and one of spacing 3: two parts whose
+// points' nearest neighbours are 1 and 3 away, and whose L are exactly that.
+std::vector<Vec3i> two_spacings() {
+  std::vector<Vec3i> p;
+  for (int i = 0; i < 30; ++i)
+    for (int j = 0; j < 20; ++j) {
+      p.push_back({i, j, 7});
+      p.push_back({5000 + 3 * i, 3 * j, 7});
+    }
+  return sorted_unique(std::move(p));
+}
+
+// Three clusters of five points, spacing 1, in a row 4 and then 5 apart: each point's
+// eight nearest reach into the next cluster, so this is one part, joined by edges
+// longer than any point's nearest neighbour; its L is 5.
+std::vector<Vec3i> three_clusters() {
+  std::vector<Vec3i> p;
+  for (int x0 : {0, 6, 13})
+    for (Vec3i d : {Vec3i{0, 0, 0}, Vec3i{1, 0, 0}, Vec3i{2, 0, 0}, Vec3i{0, 1, 0}, Vec3i{1, 1, 0}})
+      p.push_back({x0 + d.x, 9 + d.y, 9 + d.z});
+  return sorted_unique(std::move(p));
+}
+
+// Whether the graph's edges of squared length at most `max_l2` connect all of `part`.
+bool connects(const std::vector<Vec3i>& pts, const EdgeGraph& g, const std::vector<uint32_t>& part, int64_t max_l2) {
+  std::vector<char> seen(pts.size(), 0);
+  std::vector<uint32_t> stack{part[0]};
+  seen[part[0]] = 1;
+  size_t reached = 1;
+  while (!stack.empty()) {
+    const uint32_t v = stack.back();
+    stack.pop_back();
+    for (uint32_t w : row(g, v))
+      if (!seen[w] && norm2(pts[w] - pts[v]) <= max_l2) { seen[w] = 1; ++reached; stack.push_back(w); }
+  }
+  return reached == part.size();
+}
+
+}  // namespace
+
+TEST_CASE("edge graph: each part's L is the least length whose edges connect it", "[graph]") {
+  // That is the longest edge of the part's minimum spanning tree.  The graph keeps
+  // every k-nearest edge no longer than L, so the part must be connected by its
+  // edges up to L and not by those shorter than L; and no edge leaves a part.
+  for (const std::vector<Vec3i>& pts :
+       {scattered(1500), patch_and_outliers(), line_and_cluster(), grid_sheet(40, 30), two_spacings(),
+        three_clusters()}) {
+    const EdgeGraph g = build_edge_graph(pts, kNeighbours, 2);
+    std::vector<std::vector<uint32_t>> parts(g.part_root.size());
+    bool inside = true;
+    for (uint32_t v = 0; v < pts.size(); ++v) {
+      parts[g.part[v]].push_back(v);
+      for (uint32_t w : row(g, v)) inside &= g.part[w] == g.part[v];
+    }
+    INFO(pts.size() << " points, " << parts.size() << " parts");
+    CHECK(inside);
+    size_t connected = 0, minimal = 0;
+    for (size_t p = 0; p < parts.size(); ++p) {
+      const int64_t L2 = int64_t(std::floor(g.part_L[p] * g.part_L[p] + 0.5));
+      connected += connects(pts, g, parts[p], L2);
+      minimal += parts[p].size() == 1 ? L2 == 0 : !connects(pts, g, parts[p], L2 - 1);
+    }
+    CHECK(connected == parts.size());
+    CHECK(minimal == parts.size());
+  }
+  CHECK((build_edge_graph(two_spacings(), kNeighbours, 1).part_L == std::vector<double>{1.0, 3.0}));
+  CHECK((build_edge_graph(three_clusters(), kNeighbours, 1).part_L == std::vector<double>{5.0}));
 }

@@ -44,10 +44,21 @@ struct DisjointSets {
   }
 };
 
-// The k nearest other points of every point: knn[i * k .. i * k + count[i]).
+// Squared edge lengths are kept as found, in 32 bits: exact below kLengthUnknown,
+// and computed again from the points from there up (edges 65536 grid steps long,
+// which only outliers of a 21-bit grid have).  The later steps read an edge's
+// length beside it instead of both its ends' coordinates from all over the cloud.
+constexpr uint32_t kLengthUnknown = UINT32_MAX - 1;
+inline uint32_t stored_length(int64_t l2) { return uint32_t(std::min<int64_t>(l2, kLengthUnknown)); }
+inline int64_t exact_length(uint32_t stored, const Vec3i& a, const Vec3i& b) {
+  return stored < kLengthUnknown ? int64_t(stored) : norm2(a - b);
+}
+
+// The k nearest other points of every point: knn[i * k .. i * k + count[i]), and
+// their squared distances (stored_length).
 struct NearestNeighbours {
   int k = 0;
-  std::vector<uint32_t> index;
+  std::vector<uint32_t> index, length;
   std::vector<uint8_t> count;
   const uint32_t* of(uint32_t i) const { return index.data() + size_t(i) * size_t(k); }
   bool contains(uint32_t i, uint32_t j) const {
@@ -64,8 +75,9 @@ class KdSearch {
  public:
   KdSearch(const std::vector<Vec3i>& pts, int k)
       : adaptor_{pts}, want_(std::min<size_t>(size_t(k) + 1, pts.size())) {}
-  // The k nearest others of point i, in nanoflann's order; returns their count.
-  uint8_t query(uint32_t i, int k, uint32_t* out) {
+  // The k nearest others of point i, in nanoflann's order, and their squared
+  // distances (stored_length); returns their count.
+  uint8_t query(uint32_t i, int k, uint32_t* out, uint32_t* length) {
     std::call_once(built_, [this] {
       tree_ = std::make_unique<KdTree>(3, adaptor_, nanoflann::KDTreeSingleIndexAdaptorParams(16));
     });
@@ -84,7 +96,10 @@ class KdSearch {
     size_t got = tree_->knnSearch(q, want_, ip, dp);
     uint8_t c = 0;
     for (size_t j = 0; j < got && c < k; ++j)
-      if (ip[j] != i) out[c++] = ip[j];
+      if (ip[j] != i) {
+        length[c] = stored_length(norm2(adaptor_.pts[ip[j]] - p));
+        out[c++] = ip[j];
+      }
     return c;
   }
 
@@ -224,7 +239,12 @@ class CellSearch {
     std::vector<Range> runs;
     size_t points = 0;
   };
-  struct BlockCell { uint32_t begin, end; int8_t dx, dy, dz; };  // points of a cell of the 3x3x3 block, and where
+  struct BlockCell { uint32_t begin, end; int8_t dx, dy, dz; };  // points of a cell of a block, and where
+  // The cells of the 5x5x5 block's outer shell, kept for the next point of the same cell.
+  struct Shell {
+    uint64_t key = UINT64_MAX;  // the cell it was gathered around
+    std::vector<BlockCell> cells;
+  };
   static constexpr size_t kWant = kNeighbours + 1;
 
   // One thread's walk over its cells: the block cursors and runs are its own.
@@ -237,7 +257,7 @@ class CellSearch {
       for (size_t c = first; c < last; ++c) {
         gather_block(c);
         for (uint32_t p = g.cell_start[c]; p < g.cell_start[c + 1]; ++p)
-          s_.search_point(p, cells_, cell_count_, near_count_, wide_);
+          s_.search_point(p, cells_, cell_count_, near_count_, shell_, wide_);
       }
     }
 
@@ -276,7 +296,8 @@ class CellSearch {
     size_t cursor_[9];
     BlockCell cells_[27];
     size_t cell_count_ = 0, near_count_ = 0;  // near: the point's own cell and those across its faces
-    WideBlock wide_[3];  // reach 2, 4 and 8
+    Shell shell_;        // reach 2
+    WideBlock wide_[2];  // reach 4 and 8
   };
 
   // Squared distance below which every point outside the block lies: to the
@@ -296,7 +317,7 @@ class CellSearch {
   // (distance 0) wraps round to UINT64_MAX.
   template <size_t W>
   void nearest(const Range* runs, size_t count, size_t /*near: every run is tested*/, int32_t px, int32_t py,
-               int32_t pz, uint64_t* out) const {
+               int32_t pz, uint64_t* out, bool /*seeded: never*/) const {
     const size_t want = W ? W : size_t(k_) + 1;
     uint64_t top[W ? W : kMaxWant];
     for (size_t j = 0; j < want; ++j) top[j] = UINT64_MAX;
@@ -321,27 +342,31 @@ class CellSearch {
     for (size_t j = 0; j < want; ++j) out[j] = top[j];
   }
 
-  // The same over the cells of the 3x3x3 block, skipping a cell once the list is full
-  // of points nearer than any the cell can hold: its squared distance from the point
-  // is at least the sum over the axes of the gap to the cell's side.  A skipped cell's
-  // points would all have failed the list's test, so the list is the same.
+  // The same over cells up to two away (the 3x3x3 block, or the 5x5x5 block's outer
+  // shell), skipping a cell once the list is full of points nearer than any the cell
+  // can hold: its squared distance from the point is at least the sum over the axes
+  // of the gap to the cell's side.  A skipped cell's points would all have failed the
+  // list's test, so the list is the same.  `seeded`: the list starts as `out` holds
+  // it (the 3x3x3 block's, before its shell), else empty.
   template <size_t W>
   void nearest(const BlockCell* cells, size_t count, size_t near, int32_t px, int32_t py, int32_t pz,
-               uint64_t* out) const {
+               uint64_t* out, bool seeded) const {
     const size_t want = W ? W : size_t(k_) + 1;
     uint64_t top[W ? W : kMaxWant];
-    for (size_t j = 0; j < want; ++j) top[j] = UINT64_MAX;
+    for (size_t j = 0; j < want; ++j) top[j] = seeded ? out[j] : UINT64_MAX;
     const int32_t side = int32_t(1) << g_.shift, low = side - 1;
-    // gap[axis][offset + 1]^2: 0 inside the point's own slab of cells, else to the next one's face.
-    int64_t gap2[3][3];
+    // gap[axis][offset + 2]^2: 0 inside the point's own slab of cells, else to the
+    // nearest face of the slab `offset` cells away.
+    int64_t gap2[3][5];
     const int32_t p[3] = {px, py, pz};
     for (int a = 0; a < 3; ++a) {
       const int64_t before = (p[a] & low) + 1, after = side - (p[a] & low);
-      gap2[a][0] = before * before; gap2[a][1] = 0; gap2[a][2] = after * after;
+      gap2[a][0] = (before + side) * (before + side); gap2[a][1] = before * before; gap2[a][2] = 0;
+      gap2[a][3] = after * after; gap2[a][4] = (after + side) * (after + side);
     }
     for (const BlockCell* c = cells; c != cells + count; ++c) {
       // The near cells are scanned whole: the list is seldom full before them.
-      const uint64_t bound = uint64_t(gap2[0][c->dx + 1] + gap2[1][c->dy + 1] + gap2[2][c->dz + 1]);
+      const uint64_t bound = uint64_t(gap2[0][c->dx + 2] + gap2[1][c->dy + 2] + gap2[2][c->dz + 2]);
       if (c >= cells + near && (std::min<uint64_t>(bound, UINT32_MAX - 1) << 32) >= top[want - 1]) continue;
       for (uint32_t t = c->begin; t < c->end; ++t) {
         const int64_t ddx = g_.x[t] - px, ddy = g_.y[t] - py, ddz = g_.z[t] - pz;
@@ -390,17 +415,43 @@ class CellSearch {
     out.key = key;
   }
 
+  // The cells of the 5x5x5 block around point s that are not in its 3x3x3 block,
+  // found by binary search: for the few points whose k + 1 nearest are not all in
+  // the 3x3x3 block, which then only add these cells' points to the list they have
+  // (the whole 5x5x5 block scanned afresh cost a third of the search on the Kinect
+  // frame, where 14% of the points need it).  The block never wraps round a key's
+  // field: every cell coordinate is offset by kReach = 2, and each field has room
+  // for two cells beyond the last.
+  void gather_shell(uint32_t s, Shell& out) const {
+    static_assert(CellGrid::kReach >= 2, "the 5x5x5 block must stay inside the key's fields");
+    out.cells.clear();
+    const uint64_t key = g_.key_of({g_.x[s], g_.y[s], g_.z[s]});
+    for (int dx = -2; dx <= 2; ++dx)
+      for (int dy = -2; dy <= 2; ++dy) {
+        const uint64_t first = key + dx * int64_t(g_.step_x()) + dy * int64_t(g_.step_y()) - 2;
+        const bool side_column = std::max(std::abs(dx), std::abs(dy)) == 2;  // all five cells are in the shell
+        size_t q = size_t(std::lower_bound(g_.cell_key.begin(), g_.cell_key.end(), first) - g_.cell_key.begin());
+        for (; q < g_.cell_key.size() && g_.cell_key[q] <= first + 4; ++q) {
+          const int dz = int(g_.cell_key[q] - first) - 2;
+          if (side_column || std::abs(dz) == 2)
+            out.cells.push_back({g_.cell_start[q], g_.cell_start[q + 1], int8_t(dx), int8_t(dy), int8_t(dz)});
+        }
+      }
+    out.key = key;
+  }
+
   enum class Outcome { found, beyond };  // beyond: the block may miss one of the nearest
 
   // The k + 1 nearest in the given cells (BlockCell) or runs of cells (Range)
   // `reach` around point s.
+  // `seeded`: `top` holds the list of the block one smaller, and `cells` are the rest.
   template <class Cells>
   Outcome search(uint32_t s, const Cells* cells, size_t count, size_t near, int reach, uint64_t* top,
-                 size_t& got) const {
+                 size_t& got, bool seeded = false) const {
     const int32_t px = g_.x[s], py = g_.y[s], pz = g_.z[s];
     const size_t want = size_t(k_) + 1;  // one more than kept: all of the k nearest are then provably in the block
-    if (want == kWant) nearest<kWant>(cells, count, near, px, py, pz, top);
-    else nearest<0>(cells, count, near, px, py, pz, top);
+    if (want == kWant) nearest<kWant>(cells, count, near, px, py, pz, top, seeded);
+    else nearest<0>(cells, count, near, px, py, pz, top, seeded);
     got = 0;
     while (got < want && top[got] != UINT64_MAX) ++got;
     const size_t others = pts_.size() - 1;
@@ -412,24 +463,34 @@ class CellSearch {
   }
 
   // The 3x3x3 block, then wider ones (5, 9 and 17 cells a side) while the nearest
-  // may lie beyond; a point that far from the rest asks the k-d tree, and so does
-  // one whose 9- or 17-cell block is crowded (a lone point beside a dense cluster),
-  // so that no point scans more than kMaxScanned others there.
-  void search_point(uint32_t s, const BlockCell* cells, size_t cell_count, size_t near, WideBlock* wide) {
+  // may lie beyond (the 5x5x5 block's shell added to the list of the 3x3x3, the
+  // others searched afresh); a point that far from the rest asks the k-d tree, and
+  // so does one whose 9- or 17-cell block is crowded (a lone point beside a dense
+  // cluster), so that no point scans more than kMaxScanned others there.
+  void search_point(uint32_t s, const BlockCell* cells, size_t cell_count, size_t near, Shell& shell,
+                    WideBlock* wide) {
     uint64_t top[kMaxWant];
     size_t got = 0;
     Outcome o = search(s, cells, cell_count, near, 1, top, got);
-    for (int reach = 2, level = 0; o == Outcome::beyond && reach <= kMaxReach; reach *= 2, ++level) {
+    if (o == Outcome::beyond) {
+      if (shell.key != g_.key_of({g_.x[s], g_.y[s], g_.z[s]})) gather_shell(s, shell);
+      o = search(s, shell.cells.data(), shell.cells.size(), 0, 2, top, got, true);
+    }
+    for (int reach = 4, level = 0; o == Outcome::beyond && reach <= kMaxReach; reach *= 2, ++level) {
       WideBlock& w = wide[level];
       if (w.key != g_.key_of({g_.x[s], g_.y[s], g_.z[s]})) gather(s, reach, w);
-      if (reach > 2 && w.points > kMaxScanned) break;
+      if (w.points > kMaxScanned) break;
       o = search(s, w.runs.data(), w.runs.size(), 0, reach, top, got);
     }
     const uint32_t i = g_.sorted[s];
     uint32_t* out = nn_.index.data() + size_t(i) * size_t(k_);
-    if (o != Outcome::found) { nn_.count[i] = kd_.query(i, k_, out); return; }
+    uint32_t* length = nn_.length.data() + size_t(i) * size_t(k_);
+    if (o != Outcome::found) { nn_.count[i] = kd_.query(i, k_, out, length); return; }
     const size_t keep = std::min(got, size_t(k_));
-    for (size_t j = 0; j < keep; ++j) out[j] = g_.sorted[uint32_t(top[j])];
+    for (size_t j = 0; j < keep; ++j) {
+      out[j] = g_.sorted[uint32_t(top[j])];
+      length[j] = uint32_t(top[j] >> 32);  // the distance, clamped at kLengthUnknown as stored_length does
+    }
     nn_.count[i] = uint8_t(keep);
   }
 
@@ -446,11 +507,13 @@ NearestNeighbours nearest_neighbours(const std::vector<Vec3i>& pts, const std::v
   const size_t n = pts.size();
   nn.k = k;
   nn.index.assign(n * size_t(k), 0);
+  nn.length.assign(n * size_t(k), 0);
   nn.count.assign(n, 0);
   if (n < 2) return nn;
   if (k < 1 || size_t(k) + 1 > CellSearch::kMaxWant) {
     KdSearch kd(pts, k);
-    for (uint32_t i = 0; i < n; ++i) nn.count[i] = kd.query(i, k, nn.index.data() + size_t(i) * size_t(k));
+    for (uint32_t i = 0; i < n; ++i)
+      nn.count[i] = kd.query(i, k, nn.index.data() + size_t(i) * size_t(k), nn.length.data() + size_t(i) * size_t(k));
     return nn;
   }
   CellSearch search(pts, rank, k, nn);
@@ -458,11 +521,14 @@ NearestNeighbours nearest_neighbours(const std::vector<Vec3i>& pts, const std::v
   return nn;
 }
 
-void sort_rows(const std::vector<Vec3i>& pts, EdgeGraph& g, uint32_t first, uint32_t last);
+void sort_rows(const std::vector<Vec3i>& pts, EdgeGraph& g, std::vector<uint32_t>& length, uint32_t first,
+               uint32_t last);
 
 // The undirected kNN graph in compressed rows, each edge once per end, each row
-// sorted by length (then index) so that a row's first entries are its shortest.
-void symmetric_rows(const std::vector<Vec3i>& pts, const NearestNeighbours& nn, EdgeGraph& g, int threads) {
+// sorted by length (then index) so that a row's first entries are its shortest;
+// `length` receives each entry's squared length (stored_length).
+void symmetric_rows(const std::vector<Vec3i>& pts, const NearestNeighbours& nn, EdgeGraph& g,
+                    std::vector<uint32_t>& length, int threads) {
   const uint32_t n = uint32_t(pts.size());
   const size_t k = size_t(nn.k);
   // i -> j is kept at i always, and mirrored at j unless j lists i itself.  The
@@ -482,25 +548,30 @@ void symmetric_rows(const std::vector<Vec3i>& pts, const NearestNeighbours& nn, 
   g.offsets.assign(n + 1, 0);
   for (uint32_t v = 0; v < n; ++v) g.offsets[v + 1] = g.offsets[v] + degree[v];
   g.adjacency.resize(g.offsets[n]);
+  length.resize(g.offsets[n]);
   for (uint32_t v = 0; v < n; ++v) degree[v] = g.offsets[v];  // reused as fill cursors
   for (uint32_t i = 0; i < n; ++i)
     for (uint32_t s = 0; s < nn.count[i]; ++s) {
-      const uint32_t j = nn.of(i)[s];
+      const uint32_t j = nn.of(i)[s], l = nn.length[i * k + s];
+      length[degree[i]] = l;
       g.adjacency[degree[i]++] = j;
-      if (mirror[i * k + s]) g.adjacency[degree[j]++] = i;
+      if (mirror[i * k + s]) { length[degree[j]] = l; g.adjacency[degree[j]++] = i; }
     }
-  // Each row by (length, index), the lengths computed once per entry; rows are
-  // independent, so the threads take a run of them each.
-  parallel_runs(n, threads, 65536, [&](size_t first, size_t last) { sort_rows(pts, g, uint32_t(first), uint32_t(last)); });
+  // Each row by (length, index); rows are independent, so the threads take a run of
+  // them each.
+  parallel_runs(n, threads, 65536,
+                [&](size_t first, size_t last) { sort_rows(pts, g, length, uint32_t(first), uint32_t(last)); });
 }
 
-void sort_rows(const std::vector<Vec3i>& pts, EdgeGraph& g, uint32_t first, uint32_t last) {
+void sort_rows(const std::vector<Vec3i>& pts, EdgeGraph& g, std::vector<uint32_t>& length, uint32_t first,
+               uint32_t last) {
   struct Entry { int64_t length; uint32_t w; };
   std::vector<Entry> row;
   for (uint32_t v = first; v < last; ++v) {
     const uint32_t begin = g.offsets[v], end = g.offsets[v + 1];
     row.clear();
-    for (uint32_t i = begin; i < end; ++i) row.push_back({norm2(pts[g.adjacency[i]] - pts[v]), g.adjacency[i]});
+    for (uint32_t i = begin; i < end; ++i)
+      row.push_back({exact_length(length[i], pts[g.adjacency[i]], pts[v]), g.adjacency[i]});
     for (size_t a = 1; a < row.size(); ++a) {  // insertion sort: rows are short
       const Entry e = row[a];
       size_t b = a;
@@ -508,59 +579,91 @@ void sort_rows(const std::vector<Vec3i>& pts, EdgeGraph& g, uint32_t first, uint
         row[b] = row[b - 1];
       row[b] = e;
     }
-    for (uint32_t i = begin; i < end; ++i) g.adjacency[i] = row[i - begin].w;
+    for (uint32_t i = begin; i < end; ++i) {
+      g.adjacency[i] = row[i - begin].w;
+      length[i] = stored_length(row[i - begin].length);
+    }
   }
 }
 
-// Boruvka over the sorted rows: in every round each tree of the forest takes its
-// shortest edge to another tree.  A vertex's cursor only ever moves past edges
-// inside its own tree, so the rounds cost O(N) each plus O(E) in all, and no
-// global sort of the edges (nor their memory) is needed.  Ties are broken by
-// (length, smaller end, larger end), a strict order, so the result is a minimum
-// spanning forest; each tree's longest edge is recorded as it grows.
-void minimum_spanning_forest(const std::vector<Vec3i>& pts, const EdgeGraph& g, DisjointSets& sets,
-                             std::vector<int64_t>& longest) {
+// The bound L of every part without building its minimum spanning tree: the
+// longest edge of that tree is the least length whose edges connect the part (its
+// bottleneck), and no part's can be less than the longest of its points' nearest
+// neighbour edges, t (each point needs an edge).  So each row's prefix no longer
+// than t is joined at once, in one pass, and only the few edges longer than t that
+// still join two sets are sorted and joined in length order (Kruskal's algorithm
+// over the sets).  A part whose sets the prefix joined into one has L = t; any
+// other, the longest edge that joined it.  `limit` gives each point's t (that of
+// its part); `longest`, indexed by representative, receives each set's L.  Returns
+// the number of sets.  This replaced Boruvka's rounds over the same rows: on igea
+// 7 ms against 20, the prefix joining all 134,345 points, and on the Kinect frame
+// 13 against 28-40 ms (interleaved runs; both reading the lengths kept from the
+// neighbour search).
+template <class Limit>
+size_t bottlenecks(const std::vector<Vec3i>& pts, const EdgeGraph& g, const std::vector<uint32_t>& length,
+                   Limit limit, DisjointSets& sets, std::vector<int64_t>& longest) {
   const uint32_t n = uint32_t(pts.size());
-  std::vector<uint32_t> cursor(g.offsets.begin(), g.offsets.end() - 1);
-  std::vector<int64_t> best_len(n);
-  std::vector<uint32_t> best_a(n), best_b(n);
-  auto better = [](int64_t l, uint32_t a, uint32_t b, int64_t l2, uint32_t a2, uint32_t b2) {
-    if (l != l2) return l < l2;
-    uint32_t lo = std::min(a, b), hi = std::max(a, b), lo2 = std::min(a2, b2), hi2 = std::max(a2, b2);
-    return lo != lo2 ? lo < lo2 : hi < hi2;
-  };
-  // The vertices that may still have an edge out of their tree, in index order: one
-  // whose edges all lie inside its tree never has one again (trees only grow), so
-  // each round drops those, and the late rounds visit only the trees' borders.
-  std::vector<uint32_t> active(n);
-  std::iota(active.begin(), active.end(), 0u);
-  for (bool merged = true; merged;) {
-    merged = false;
-    std::fill(best_len.begin(), best_len.end(), INT64_MAX);
-    size_t kept = 0;
-    for (const uint32_t v : active) {
-      const uint32_t rv = sets.find(v);
-      uint32_t& c = cursor[v];
-      while (c < g.offsets[v + 1] && sets.find(g.adjacency[c]) == rv) ++c;
-      if (c == g.offsets[v + 1]) continue;
-      active[kept++] = v;
-      const uint32_t w = g.adjacency[c];
-      const int64_t l = norm2(pts[w] - pts[v]);
-      if (best_len[rv] == INT64_MAX || better(l, v, w, best_len[rv], best_a[rv], best_b[rv])) {
-        best_len[rv] = l; best_a[rv] = v; best_b[rv] = w;
-      }
-    }
-    active.resize(kept);
-    for (uint32_t r = 0; r < n; ++r) {
-      if (best_len[r] == INT64_MAX) continue;
-      uint32_t ra = sets.find(best_a[r]), rb = sets.find(best_b[r]);
-      if (ra == rb) continue;  // joined earlier in this round
-      int64_t m = std::max({longest[ra], longest[rb], best_len[r]});
-      sets.unite(ra, rb);
-      longest[sets.find(ra)] = m;
-      merged = true;
+  size_t count = n;
+  for (uint32_t v = 0; v < n; ++v) {  // each edge from its smaller end
+    const int64_t t = limit(v);
+    for (uint32_t i = g.offsets[v]; i < g.offsets[v + 1]; ++i) {
+      const uint32_t w = g.adjacency[i];
+      if (exact_length(length[i], pts[w], pts[v]) > t) break;
+      if (w > v && sets.unite(v, w)) --count;
     }
   }
+  if (count == 1) {  // no edge longer than t is needed
+    longest[sets.find(0)] = limit(0);
+    return count;
+  }
+  struct Crossing { int64_t length; uint32_t a, b; };
+  std::vector<Crossing> crossing;
+  for (uint32_t v = 0; v < n; ++v) {
+    const int64_t t = limit(v);
+    longest[sets.find(v)] = t;
+    for (uint32_t i = g.offsets[v + 1]; i-- > g.offsets[v];) {  // the longest first: those past t
+      const uint32_t w = g.adjacency[i];
+      const int64_t l = exact_length(length[i], pts[w], pts[v]);
+      if (l <= t) break;
+      if (w > v && sets.find(v) != sets.find(w)) crossing.push_back({l, v, w});
+    }
+  }
+  std::sort(crossing.begin(), crossing.end(), [](const Crossing& x, const Crossing& y) { return x.length < y.length; });
+  for (const Crossing& e : crossing) {
+    const uint32_t ra = sets.find(e.a), rb = sets.find(e.b);
+    if (ra == rb) continue;
+    sets.unite(ra, rb);
+    --count;
+    longest[sets.find(ra)] = e.length;  // the longest yet: edges come shortest first
+  }
+  return count;
+}
+
+// Every part's bound L (see bottlenecks): first with one t for the whole cloud, the
+// longest nearest-neighbour edge of all, which gives the parts, and each part whose
+// own longest is that t its L; then, if some part's points all have nearer
+// neighbours than t, again with each part's own.
+void part_bounds(const std::vector<Vec3i>& pts, const EdgeGraph& g, const std::vector<uint32_t>& length,
+                 DisjointSets& sets, std::vector<int64_t>& longest) {
+  const uint32_t n = uint32_t(pts.size());
+  std::vector<int64_t> nearest(n, 0);  // each point's nearest-neighbour edge (rows are sorted)
+  int64_t t = 0;
+  for (uint32_t v = 0; v < n; ++v)
+    if (g.offsets[v + 1] > g.offsets[v]) {
+      const uint32_t i = g.offsets[v];
+      nearest[v] = exact_length(length[i], pts[g.adjacency[i]], pts[v]);
+      t = std::max(t, nearest[v]);
+    }
+  if (bottlenecks(pts, g, length, [t](uint32_t) { return t; }, sets, longest) == 1) return;  // one part: its t is t
+  std::vector<int64_t> own(n, 0);  // each part's longest nearest-neighbour edge, by representative
+  for (uint32_t v = 0; v < n; ++v) own[sets.find(v)] = std::max(own[sets.find(v)], nearest[v]);
+  bool all_t = true;
+  for (uint32_t v = 0; v < n; ++v) all_t &= own[sets.find(v)] == t;
+  if (all_t) return;
+  for (uint32_t v = 0; v < n; ++v) nearest[v] = own[sets.find(v)];  // reused: each point's part's t
+  sets = DisjointSets(n);
+  std::fill(longest.begin(), longest.end(), 0);
+  bottlenecks(pts, g, length, [&](uint32_t v) { return nearest[v]; }, sets, longest);
 }
 
 }  // namespace
@@ -568,13 +671,14 @@ void minimum_spanning_forest(const std::vector<Vec3i>& pts, const EdgeGraph& g, 
 EdgeGraph build_edge_graph(const std::vector<Vec3i>& pts, int k, int threads, const std::vector<uint32_t>& rank) {
   const uint32_t n = uint32_t(pts.size());
   EdgeGraph g;
+  std::vector<uint32_t> length;  // of each adjacency entry
   {
     NearestNeighbours nn = nearest_neighbours(pts, rank, k, threads);
-    symmetric_rows(pts, nn, g, threads);
+    symmetric_rows(pts, nn, g, length, threads);
   }
   DisjointSets sets(n);
   std::vector<int64_t> longest(n, 0);  // indexed by representative
-  minimum_spanning_forest(pts, g, sets, longest);
+  part_bounds(pts, g, length, sets, longest);
 
   // The parts in the order of their smallest rank, each rooted there: every set's
   // point of smallest rank first, in one pass in storage order, then the sets by it.
@@ -604,7 +708,7 @@ EdgeGraph build_edge_graph(const std::vector<Vec3i>& pts, int k, int threads, co
     const int64_t limit = part_L2[g.part[v]];
     const uint32_t begin = g.offsets[v], end = g.offsets[v + 1];
     g.offsets[v] = out;
-    for (uint32_t i = begin; i < end && norm2(pts[g.adjacency[i]] - pts[v]) <= limit; ++i)
+    for (uint32_t i = begin; i < end && exact_length(length[i], pts[g.adjacency[i]], pts[v]) <= limit; ++i)
       g.adjacency[out++] = g.adjacency[i];
   }
   g.offsets[n] = out;

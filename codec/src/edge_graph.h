@@ -9,8 +9,9 @@
 // of this k-nearest-neighbour graph.
 // Points whose nearest kNeighbours all lie in their own cluster are a part far from
 // the rest and get a tree of their own instead of one long edge.  Within a part, L
-// is the longest edge of the part's minimum spanning tree (Boruvka over the kNN
-// edges, see edge_graph.cpp), and the part's graph keeps its kNN edges no longer
+// is the longest edge of the part's minimum spanning tree over the kNN edges: the
+// least length whose edges connect the part, found without the tree (see
+// bottlenecks in edge_graph.cpp).  The part's graph keeps its kNN edges no longer
 // than L.
 #pragma once
 #include <cstdint>
