@@ -1,6 +1,7 @@
 #include "edge_graph.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <memory>
 #include <mutex>
@@ -531,32 +532,44 @@ void symmetric_rows(const std::vector<Vec3i>& pts, const NearestNeighbours& nn, 
                     std::vector<uint32_t>& length, int threads) {
   const uint32_t n = uint32_t(pts.size());
   const size_t k = size_t(nn.k);
-  // i -> j is kept at i always, and mirrored at j unless j lists i itself.  The
-  // look-ups (k per edge) are independent, so the threads take a run of points each;
-  // the degrees they add to are counted after, on one.
+  // i -> j is kept at i always, and mirrored at j unless j lists i itself.  Row i
+  // holds its own list first, then the edges mirrored into it in whatever order the
+  // threads put them there (each takes a run of points, and claims a mirrored edge's
+  // slot with an atomic cursor): the rows are sorted by (length, index) after, a
+  // strict order, so the graph does not depend on that order nor on the threads.
+  // (The counting and the filling ran on one thread: igea 8 ms.)
   std::vector<uint8_t> mirror(n * k, 0);
+  std::vector<std::atomic<uint32_t>> in(n);  // edges mirrored into each point (zero-initialised), then cursors
   parallel_runs(n, threads, 65536, [&](size_t first, size_t last) {
     for (size_t i = first; i < last; ++i)
-      for (uint32_t s = 0; s < nn.count[i]; ++s) mirror[i * k + s] = !nn.contains(nn.of(uint32_t(i))[s], uint32_t(i));
+      for (uint32_t s = 0; s < nn.count[i]; ++s) {
+        const uint32_t j = nn.of(uint32_t(i))[s];
+        if (nn.contains(j, uint32_t(i))) continue;
+        mirror[i * k + s] = 1;
+        in[j].fetch_add(1, std::memory_order_relaxed);
+      }
   });
-  std::vector<uint32_t> degree(n, 0);
-  for (uint32_t i = 0; i < n; ++i)
-    for (uint32_t s = 0; s < nn.count[i]; ++s) {
-      ++degree[i];
-      if (mirror[i * k + s]) ++degree[nn.of(i)[s]];
-    }
   g.offsets.assign(n + 1, 0);
-  for (uint32_t v = 0; v < n; ++v) g.offsets[v + 1] = g.offsets[v] + degree[v];
+  for (uint32_t v = 0; v < n; ++v) {
+    g.offsets[v + 1] = g.offsets[v] + nn.count[v] + in[v].load(std::memory_order_relaxed);
+    in[v].store(g.offsets[v] + nn.count[v], std::memory_order_relaxed);  // the first mirrored slot
+  }
   g.adjacency.resize(g.offsets[n]);
   length.resize(g.offsets[n]);
-  for (uint32_t v = 0; v < n; ++v) degree[v] = g.offsets[v];  // reused as fill cursors
-  for (uint32_t i = 0; i < n; ++i)
-    for (uint32_t s = 0; s < nn.count[i]; ++s) {
-      const uint32_t j = nn.of(i)[s], l = nn.length[i * k + s];
-      length[degree[i]] = l;
-      g.adjacency[degree[i]++] = j;
-      if (mirror[i * k + s]) { length[degree[j]] = l; g.adjacency[degree[j]++] = i; }
+  parallel_runs(n, threads, 65536, [&](size_t first, size_t last) {
+    for (size_t i = first; i < last; ++i) {
+      uint32_t at = g.offsets[i];
+      for (uint32_t s = 0; s < nn.count[i]; ++s, ++at) {
+        const uint32_t j = nn.of(uint32_t(i))[s], l = nn.length[i * k + s];
+        g.adjacency[at] = j;
+        length[at] = l;
+        if (!mirror[i * k + s]) continue;
+        const uint32_t slot = in[j].fetch_add(1, std::memory_order_relaxed);
+        g.adjacency[slot] = uint32_t(i);
+        length[slot] = l;
+      }
     }
+  });
   // Each row by (length, index); rows are independent, so the threads take a run of
   // them each.
   parallel_runs(n, threads, 65536,
