@@ -45,21 +45,21 @@ struct DisjointSets {
   }
 };
 
-// Squared edge lengths are kept as found, in 32 bits: exact below kLengthUnknown,
-// and computed again from the points from there up (edges 65536 grid steps long,
-// which only outliers of a 21-bit grid have).  The later steps read an edge's
-// length beside it instead of both its ends' coordinates from all over the cloud.
+// Squared edge lengths are kept as the rows' sort computes them, in 32 bits: exact
+// below kLengthUnknown, and computed again from the points from there up (edges
+// 65536 grid steps long, which only outliers of a 21-bit grid have).  The later
+// steps read an edge's length beside it instead of both its ends' coordinates from
+// all over the cloud.
 constexpr uint32_t kLengthUnknown = UINT32_MAX - 1;
 inline uint32_t stored_length(int64_t l2) { return uint32_t(std::min<int64_t>(l2, kLengthUnknown)); }
 inline int64_t exact_length(uint32_t stored, const Vec3i& a, const Vec3i& b) {
   return stored < kLengthUnknown ? int64_t(stored) : norm2(a - b);
 }
 
-// The k nearest other points of every point: knn[i * k .. i * k + count[i]), and
-// their squared distances (stored_length).
+// The k nearest other points of every point: knn[i * k .. i * k + count[i]).
 struct NearestNeighbours {
   int k = 0;
-  std::vector<uint32_t> index, length;
+  std::vector<uint32_t> index;
   std::vector<uint8_t> count;
   const uint32_t* of(uint32_t i) const { return index.data() + size_t(i) * size_t(k); }
   bool contains(uint32_t i, uint32_t j) const {
@@ -76,9 +76,8 @@ class KdSearch {
  public:
   KdSearch(const std::vector<Vec3i>& pts, int k)
       : adaptor_{pts}, want_(std::min<size_t>(size_t(k) + 1, pts.size())) {}
-  // The k nearest others of point i, in nanoflann's order, and their squared
-  // distances (stored_length); returns their count.
-  uint8_t query(uint32_t i, int k, uint32_t* out, uint32_t* length) {
+  // The k nearest others of point i, in nanoflann's order; returns their count.
+  uint8_t query(uint32_t i, int k, uint32_t* out) {
     std::call_once(built_, [this] {
       tree_ = std::make_unique<KdTree>(3, adaptor_, nanoflann::KDTreeSingleIndexAdaptorParams(16));
     });
@@ -97,10 +96,7 @@ class KdSearch {
     size_t got = tree_->knnSearch(q, want_, ip, dp);
     uint8_t c = 0;
     for (size_t j = 0; j < got && c < k; ++j)
-      if (ip[j] != i) {
-        length[c] = stored_length(norm2(adaptor_.pts[ip[j]] - p));
-        out[c++] = ip[j];
-      }
+      if (ip[j] != i) out[c++] = ip[j];
     return c;
   }
 
@@ -485,13 +481,9 @@ class CellSearch {
     }
     const uint32_t i = g_.sorted[s];
     uint32_t* out = nn_.index.data() + size_t(i) * size_t(k_);
-    uint32_t* length = nn_.length.data() + size_t(i) * size_t(k_);
-    if (o != Outcome::found) { nn_.count[i] = kd_.query(i, k_, out, length); return; }
+    if (o != Outcome::found) { nn_.count[i] = kd_.query(i, k_, out); return; }
     const size_t keep = std::min(got, size_t(k_));
-    for (size_t j = 0; j < keep; ++j) {
-      out[j] = g_.sorted[uint32_t(top[j])];
-      length[j] = uint32_t(top[j] >> 32);  // the distance, clamped at kLengthUnknown as stored_length does
-    }
+    for (size_t j = 0; j < keep; ++j) out[j] = g_.sorted[uint32_t(top[j])];
     nn_.count[i] = uint8_t(keep);
   }
 
@@ -508,13 +500,12 @@ NearestNeighbours nearest_neighbours(const std::vector<Vec3i>& pts, const std::v
   const size_t n = pts.size();
   nn.k = k;
   nn.index.assign(n * size_t(k), 0);
-  nn.length.assign(n * size_t(k), 0);
   nn.count.assign(n, 0);
   if (n < 2) return nn;
   if (k < 1 || size_t(k) + 1 > CellSearch::kMaxWant) {
     KdSearch kd(pts, k);
     for (uint32_t i = 0; i < n; ++i)
-      nn.count[i] = kd.query(i, k, nn.index.data() + size_t(i) * size_t(k), nn.length.data() + size_t(i) * size_t(k));
+      nn.count[i] = kd.query(i, k, nn.index.data() + size_t(i) * size_t(k));
     return nn;
   }
   CellSearch search(pts, rank, k, nn);
@@ -527,8 +518,10 @@ void sort_rows(const std::vector<Vec3i>& pts, EdgeGraph& g, std::vector<uint32_t
 
 // The undirected kNN graph in compressed rows, each edge once per end, each row
 // sorted by length (then index) so that a row's first entries are its shortest;
-// `length` receives each entry's squared length (stored_length).
-void symmetric_rows(const std::vector<Vec3i>& pts, const NearestNeighbours& nn, EdgeGraph& g,
+// `length` receives each entry's squared length (stored_length).  The neighbour
+// lists are freed before the lengths are allocated: at a million points the two
+// together would be the encoder's peak.
+void symmetric_rows(const std::vector<Vec3i>& pts, NearestNeighbours&& nn, EdgeGraph& g,
                     std::vector<uint32_t>& length, int threads) {
   const uint32_t n = uint32_t(pts.size());
   const size_t k = size_t(nn.k);
@@ -555,21 +548,21 @@ void symmetric_rows(const std::vector<Vec3i>& pts, const NearestNeighbours& nn, 
     in[v].store(g.offsets[v] + nn.count[v], std::memory_order_relaxed);  // the first mirrored slot
   }
   g.adjacency.resize(g.offsets[n]);
-  length.resize(g.offsets[n]);
   parallel_runs(n, threads, 65536, [&](size_t first, size_t last) {
     for (size_t i = first; i < last; ++i) {
       uint32_t at = g.offsets[i];
       for (uint32_t s = 0; s < nn.count[i]; ++s, ++at) {
-        const uint32_t j = nn.of(uint32_t(i))[s], l = nn.length[i * k + s];
+        const uint32_t j = nn.of(uint32_t(i))[s];
         g.adjacency[at] = j;
-        length[at] = l;
         if (!mirror[i * k + s]) continue;
-        const uint32_t slot = in[j].fetch_add(1, std::memory_order_relaxed);
-        g.adjacency[slot] = uint32_t(i);
-        length[slot] = l;
+        g.adjacency[in[j].fetch_add(1, std::memory_order_relaxed)] = uint32_t(i);
       }
     }
   });
+  nn = NearestNeighbours{};
+  mirror = {};
+  std::vector<std::atomic<uint32_t>>().swap(in);
+  length.resize(g.offsets[n]);
   // Each row by (length, index); rows are independent, so the threads take a run of
   // them each.
   parallel_runs(n, threads, 65536,
@@ -584,7 +577,7 @@ void sort_rows(const std::vector<Vec3i>& pts, EdgeGraph& g, std::vector<uint32_t
     const uint32_t begin = g.offsets[v], end = g.offsets[v + 1];
     row.clear();
     for (uint32_t i = begin; i < end; ++i)
-      row.push_back({exact_length(length[i], pts[g.adjacency[i]], pts[v]), g.adjacency[i]});
+      row.push_back({norm2(pts[g.adjacency[i]] - pts[v]), g.adjacency[i]});
     for (size_t a = 1; a < row.size(); ++a) {  // insertion sort: rows are short
       const Entry e = row[a];
       size_t b = a;
@@ -610,8 +603,8 @@ void sort_rows(const std::vector<Vec3i>& pts, EdgeGraph& g, std::vector<uint32_t
 // its part); `longest`, indexed by representative, receives each set's L.  Returns
 // the number of sets.  This replaced Boruvka's rounds over the same rows: on igea
 // 7 ms against 20, the prefix joining all 134,345 points, and on the Kinect frame
-// 13 against 28-40 ms (interleaved runs; both reading the lengths kept from the
-// neighbour search).
+// 13 against 28-40 ms (interleaved runs; both reading the lengths kept by the
+// rows' sort).
 template <class Limit>
 size_t bottlenecks(const std::vector<Vec3i>& pts, const EdgeGraph& g, const std::vector<uint32_t>& length,
                    Limit limit, DisjointSets& sets, std::vector<int64_t>& longest) {
@@ -685,10 +678,7 @@ EdgeGraph build_edge_graph(const std::vector<Vec3i>& pts, int k, int threads, co
   const uint32_t n = uint32_t(pts.size());
   EdgeGraph g;
   std::vector<uint32_t> length;  // of each adjacency entry
-  {
-    NearestNeighbours nn = nearest_neighbours(pts, rank, k, threads);
-    symmetric_rows(pts, nn, g, length, threads);
-  }
+  symmetric_rows(pts, nearest_neighbours(pts, rank, k, threads), g, length, threads);
   DisjointSets sets(n);
   std::vector<int64_t> longest(n, 0);  // indexed by representative
   part_bounds(pts, g, length, sets, longest);
