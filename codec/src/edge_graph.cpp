@@ -715,8 +715,9 @@ EdgeGraph build_edge_graph(const std::vector<Vec3i>& pts, int k, int threads, co
       g.adjacency[out++] = g.adjacency[i];
   }
   g.offsets[n] = out;
+  // Not shrunk to fit: the dropped edges are a few percent (igea 2%), and copying the
+  // rest to give them back touched 5 MB of fresh memory to free 90 KB.
   g.adjacency.resize(out);
-  g.adjacency.shrink_to_fit();
   return g;
 }
 
