@@ -104,16 +104,16 @@ std::string details(const Job& j) {
   const double n = double(s.points);
   double pp[4];
   predictor_percent(s.predictors, pp);
-  char buf[640];
+  char buf[768];
   std::snprintf(buf, sizeof buf,
                 "  unique %llu, chunks %u, parts %llu, L %.1f, predictors B %.1f%% L %.1f%% R %.1f%% F %.1f%%, correction %.2f,"
                 " tree %.2f + geometry %.2f + duplicates %.2f bpp, axial %s, radial %s, spanning tree %s;"
-                " seconds: quantise %.3f, graph %.3f, forest %.3f, streams %.3f",
+                " seconds: quantise %.3f, graph %.3f (neighbours %.3f, rows %.3f, bounds %.3f), forest %.3f, streams %.3f",
                 (unsigned long long)s.unique_points, s.chunks, (unsigned long long)s.parts, s.max_L,
                 pp[0], pp[1], pp[2], pp[3], s.mean_correction, 8.0 * s.tree_bytes / n, 8.0 * s.geometry_bytes / n,
                 8.0 * s.duplicate_bytes / n, s.axial_bytes ? human_bytes(s.axial_bytes).c_str() : "-",
                 s.radial_bytes ? human_bytes(s.radial_bytes).c_str() : "-", trees_kept(s).c_str(), s.quantize_seconds, s.graph_seconds,
-                s.forest_seconds, s.streams_seconds);
+                s.neighbours_seconds, s.rows_seconds, s.bounds_seconds, s.forest_seconds, s.streams_seconds);
   return buf;
 }
 
@@ -142,6 +142,9 @@ void json_job(Json& js, const Job& j) {
     js.field("seconds", j.seconds);
     js.field("quantize_seconds", s.quantize_seconds);
     js.field("graph_seconds", s.graph_seconds);
+    js.field("neighbours_seconds", s.neighbours_seconds);
+    js.field("rows_seconds", s.rows_seconds);
+    js.field("bounds_seconds", s.bounds_seconds);
     js.field("forest_seconds", s.forest_seconds);
     js.field("streams_seconds", s.streams_seconds);
   }

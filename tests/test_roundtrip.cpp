@@ -95,6 +95,11 @@ TEST_CASE("encoder: each stage's wall time is reported, and together they fit in
   CHECK(st.forest_seconds > 0);
   CHECK(st.streams_seconds > 0);
   CHECK(st.quantize_seconds + st.graph_seconds + st.forest_seconds + st.streams_seconds <= call);
+  // The graph's parts, each timed within it.
+  CHECK(st.neighbours_seconds > 0);
+  CHECK(st.rows_seconds > 0);
+  CHECK(st.bounds_seconds > 0);
+  CHECK(st.neighbours_seconds + st.rows_seconds + st.bounds_seconds <= st.graph_seconds);
 }
 
 TEST_CASE("determinism: the same input gives the same bytes", "[roundtrip]") {

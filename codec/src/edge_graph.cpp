@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <memory>
 #include <mutex>
@@ -674,11 +675,23 @@ void part_bounds(const std::vector<Vec3i>& pts, const EdgeGraph& g, const std::v
 
 }  // namespace
 
-EdgeGraph build_edge_graph(const std::vector<Vec3i>& pts, int k, int threads, const std::vector<uint32_t>& rank) {
+EdgeGraph build_edge_graph(const std::vector<Vec3i>& pts, int k, int threads, const std::vector<uint32_t>& rank,
+                           GraphTimes* times) {
   const uint32_t n = uint32_t(pts.size());
+  GraphTimes unused;
+  GraphTimes& t = times ? *times : unused;
+  auto mark = std::chrono::steady_clock::now();
+  auto lap = [&mark](double& seconds) {
+    const auto now = std::chrono::steady_clock::now();
+    seconds += std::chrono::duration<double>(now - mark).count();
+    mark = now;
+  };
   EdgeGraph g;
   std::vector<uint32_t> length;  // of each adjacency entry
-  symmetric_rows(pts, nearest_neighbours(pts, rank, k, threads), g, length, threads);
+  NearestNeighbours nn = nearest_neighbours(pts, rank, k, threads);
+  lap(t.neighbours);
+  symmetric_rows(pts, std::move(nn), g, length, threads);
+  lap(t.rows);
   DisjointSets sets(n);
   std::vector<int64_t> longest(n, 0);  // indexed by representative
   part_bounds(pts, g, length, sets, longest);
@@ -718,6 +731,7 @@ EdgeGraph build_edge_graph(const std::vector<Vec3i>& pts, int k, int threads, co
   // Not shrunk to fit: the dropped edges are a few percent (igea 2%), and copying the
   // rest to give them back touched 5 MB of fresh memory to free 90 KB.
   g.adjacency.resize(out);
+  lap(t.bounds);
   return g;
 }
 

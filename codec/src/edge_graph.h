@@ -43,8 +43,11 @@ struct EdgeGraph {
 // stores them in Morton order, for locality, and ranks them in (x, y, z) order.)
 // Parts are numbered by their smallest rank, and that point is the part's root.
 // The neighbour search runs on up to `threads` threads; the graph is the same
-// for any number.
+// for any number.  `times`, if given, receives the wall time of each part.
+struct GraphTimes {
+  double neighbours = 0, rows = 0, bounds = 0;  // seconds
+};
 EdgeGraph build_edge_graph(const std::vector<Vec3i>& points, int neighbours = kNeighbours, int threads = 1,
-                           const std::vector<uint32_t>& rank = {});
+                           const std::vector<uint32_t>& rank = {}, GraphTimes* times = nullptr);
 
 }  // namespace ptz

@@ -470,8 +470,12 @@ void encode_chunk(UniquePoints in_xyz_order, const EncodeOptions& opt, int bits,
   StageClock lap;
   std::vector<uint32_t> rank;
   const UniquePoints u = in_morton_order(std::move(in_xyz_order), bits, rank);
-  EdgeGraph graph = build_edge_graph(u.points, kNeighbours, std::max(1, opt.threads), rank);
+  GraphTimes graph_times;
+  EdgeGraph graph = build_edge_graph(u.points, kNeighbours, std::max(1, opt.threads), rank, &graph_times);
   lap(st.graph_seconds);
+  st.neighbours_seconds = graph_times.neighbours;
+  st.rows_seconds = graph_times.rows;
+  st.bounds_seconds = graph_times.bounds;
   st.parts = graph.part_root.size();
   for (double l : graph.part_L) st.max_L = std::max(st.max_L, l);
   Candidate& kept = out.kept;
@@ -651,6 +655,9 @@ Status encode_cloud(const double* xyz, size_t count, const EncodeOptions& opt, s
     st.parts += cs.parts;
     st.max_L = std::max(st.max_L, cs.max_L);
     st.graph_seconds += cs.graph_seconds;
+    st.neighbours_seconds += cs.neighbours_seconds;
+    st.rows_seconds += cs.rows_seconds;
+    st.bounds_seconds += cs.bounds_seconds;
     st.forest_seconds += cs.forest_seconds;
     st.streams_seconds += cs.streams_seconds;
     st.tree_bytes += c.entry.tree_bytes;

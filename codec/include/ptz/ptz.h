@@ -108,6 +108,9 @@ struct EncodeStats {
   // lists, and the candidate encodings (all trees, for effort 2).  With several
   // chunks, the last three are summed over the chunks (thread time).
   double quantize_seconds = 0, graph_seconds = 0, forest_seconds = 0, streams_seconds = 0;
+  // The neighbour graph's three parts, which graph_seconds includes: the k nearest
+  // neighbours, the symmetric rows, and the bounds L with the parts and the pruning.
+  double neighbours_seconds = 0, rows_seconds = 0, bounds_seconds = 0;
 };
 
 // Encodes `count` points given as interleaved x,y,z doubles.  All coordinates must
