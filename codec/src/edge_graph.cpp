@@ -505,8 +505,7 @@ NearestNeighbours nearest_neighbours(const std::vector<Vec3i>& pts, const std::v
   if (n < 2) return nn;
   if (k < 1 || size_t(k) + 1 > CellSearch::kMaxWant) {
     KdSearch kd(pts, k);
-    for (uint32_t i = 0; i < n; ++i)
-      nn.count[i] = kd.query(i, k, nn.index.data() + size_t(i) * size_t(k));
+    for (uint32_t i = 0; i < n; ++i) nn.count[i] = kd.query(i, k, nn.index.data() + size_t(i) * size_t(k));
     return nn;
   }
   CellSearch search(pts, rank, k, nn);
@@ -577,8 +576,7 @@ void sort_rows(const std::vector<Vec3i>& pts, EdgeGraph& g, std::vector<uint32_t
   for (uint32_t v = first; v < last; ++v) {
     const uint32_t begin = g.offsets[v], end = g.offsets[v + 1];
     row.clear();
-    for (uint32_t i = begin; i < end; ++i)
-      row.push_back({norm2(pts[g.adjacency[i]] - pts[v]), g.adjacency[i]});
+    for (uint32_t i = begin; i < end; ++i) row.push_back({norm2(pts[g.adjacency[i]] - pts[v]), g.adjacency[i]});
     for (size_t a = 1; a < row.size(); ++a) {  // insertion sort: rows are short
       const Entry e = row[a];
       size_t b = a;
@@ -602,10 +600,10 @@ void sort_rows(const std::vector<Vec3i>& pts, EdgeGraph& g, std::vector<uint32_t
 // over the sets).  A part whose sets the prefix joined into one has L = t; any
 // other, the longest edge that joined it.  `limit` gives each point's t (that of
 // its part); `longest`, indexed by representative, receives each set's L.  Returns
-// the number of sets.  This replaced Boruvka's rounds over the same rows: on igea
-// 7 ms against 20, the prefix joining all 134,345 points, and on the Kinect frame
-// 13 against 28-40 ms (interleaved runs; both reading the lengths kept by the
-// rows' sort).
+// the number of sets.  This replaced Boruvka's rounds over the same rows, which
+// computed each length from the points: on igea 7 ms against 20, the prefix
+// joining all 134,345 points, and on the Kinect frame 13 against 28-40 ms
+// (interleaved runs).
 template <class Limit>
 size_t bottlenecks(const std::vector<Vec3i>& pts, const EdgeGraph& g, const std::vector<uint32_t>& length,
                    Limit limit, DisjointSets& sets, std::vector<int64_t>& longest) {
