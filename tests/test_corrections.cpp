@@ -44,6 +44,20 @@ TEST_CASE("radial: each shell lists exactly the vectors of its rounded length, s
   CHECK(shells::shell(kRadialMaxShell).size() < kMaxUniform);
 }
 
+TEST_CASE("radial: the encoder's sizes and places, from the shells' directories, are the table's", "[corrections]") {
+  // Every vector of every shell: the encoder never builds the table, so its index
+  // must be the vector's place there exactly, or the decoder reads another vector.
+  size_t mismatched = 0, vectors = 0;
+  for (uint32_t r = 0; r <= kRadialMaxShell; ++r) {
+    const auto& s = shells::shell(r);
+    mismatched += shells::size(r) != s.size();
+    for (size_t i = 0; i < s.size(); ++i) mismatched += shells::index_of({s[i].x, s[i].y, s[i].z}, r) != i;
+    vectors += s.size();
+  }
+  CHECK(vectors > 1000000);  // all 65 shells, 1.1 million vectors
+  CHECK(mismatched == 0);
+}
+
 TEST_CASE("corrections: axial and radial round-trip short and long corrections", "[corrections]") {
   std::mt19937 rng(4);
   std::vector<std::pair<CorrectionContext, Vec3i>> cs;

@@ -39,26 +39,61 @@ const std::array<uint8_t, kMaxSquare + 1>& small_sqrt() {
   return table;
 }
 
+// The column (x, y) of shell r: its vectors' z run over [-b, -a] and [a, b] (one run
+// [-b, b] when a is 0), or none when a > b.  |c|^2 in [lo, hi] is exactly "rounds
+// to r".
+struct Column { int a, b; };
+Column column(int R, int x, int y) {
+  const auto& isqrt = small_sqrt();
+  const int lo = R == 0 ? 0 : R * R - R + 1, hi = R * R + R;
+  const int t = x * x + y * y;
+  if (t > hi) return {1, 0};
+  const int zlo2 = lo > t ? lo - t : 0, zhi2 = hi - t;
+  int a = isqrt[zlo2];
+  if (a * a < zlo2) ++a;  // ceil
+  return {a, isqrt[zhi2]};
+}
+int column_size(Column c) { return c.a > c.b ? 0 : c.a == 0 ? 2 * c.b + 1 : 2 * (c.b - c.a + 1); }
+
 void build(uint32_t r) {
   std::vector<Entry>& out = g_shells[r];
   out.reserve(size_t(12.6 * r * r * 1.05) + 8);  // about 4 pi r^2 vectors
-  const auto& isqrt = small_sqrt();
   const int R = int(r);
-  // |c|^2 in [lo, hi] is exactly "rounds to r".
-  const int lo = R == 0 ? 0 : R * R - R + 1, hi = R * R + R;
   for (int x = -R; x <= R; ++x)
     for (int y = -R; y <= R; ++y) {
-      const int t = x * x + y * y;
-      if (t > hi) continue;
-      const int zlo2 = lo > t ? lo - t : 0, zhi2 = hi - t;
-      int a = isqrt[zlo2];
-      if (a * a < zlo2) ++a;  // ceil
-      const int b = isqrt[zhi2];
+      const auto [a, b] = column(R, x, y);
       if (a > b) continue;
       for (int z = -b; z <= -a; ++z) if (z != 0) out.push_back({int8_t(x), int8_t(y), int8_t(z)});
       if (a == 0) out.push_back({int8_t(x), int8_t(y), 0});
       for (int z = a > 1 ? a : 1; z <= b; ++z) out.push_back({int8_t(x), int8_t(y), int8_t(z)});
     }
+}
+
+// The encoder's directory of shell r: the place in the table of each column's first
+// vector, columns in (x, y) order, and the shell's size after the last.  (2r + 1)^2
+// + 1 counts, 1.5 MB for all 65 shells against 3.3 MB for the table, built about
+// five times faster (igea had built the whole table on a helper thread while the
+// forest grew; fandisk, at 6,475 points, on the writers' way, which took 30 M
+// instructions of its 174 M).
+std::array<std::vector<uint32_t>, kRadialMaxShell + 1> g_directory;
+std::array<std::once_flag, kRadialMaxShell + 1> g_directory_built;
+
+void build_directory(uint32_t r) {
+  const int R = int(r), side = 2 * R + 1;
+  std::vector<uint32_t>& d = g_directory[r];
+  d.resize(size_t(side) * size_t(side) + 1);
+  uint32_t at = 0;
+  for (int x = -R; x <= R; ++x)
+    for (int y = -R; y <= R; ++y) {
+      d[size_t(x + R) * size_t(side) + size_t(y + R)] = at;
+      at += uint32_t(column_size(column(R, x, y)));
+    }
+  d.back() = at;
+}
+
+const std::vector<uint32_t>& directory(uint32_t r) {
+  std::call_once(g_directory_built[r], build_directory, r);
+  return g_directory[r];
 }
 }  // namespace
 
@@ -67,14 +102,15 @@ const std::vector<Entry>& shell(uint32_t r) {
   return g_shells[r];
 }
 
+uint32_t size(uint32_t r) { return directory(r).back(); }
+
 uint32_t index_of(Vec3i c, uint32_t r) {
-  const auto& s = shell(r);
-  auto less = [](const Entry& e, const Vec3i& v) {
-    if (e.x != v.x) return e.x < v.x;
-    if (e.y != v.y) return e.y < v.y;
-    return e.z < v.z;
-  };
-  return uint32_t(std::lower_bound(s.begin(), s.end(), c, less) - s.begin());
+  const int R = int(r), side = 2 * R + 1;
+  const uint32_t first = directory(r)[size_t(c.x + R) * size_t(side) + size_t(c.y + R)];
+  const auto [a, b] = column(R, c.x, c.y);
+  // The column lists z = -b .. -a, then a .. b (one run from -b when a is 0).
+  if (c.z < 0 || a == 0) return first + uint32_t(c.z + b);
+  return first + uint32_t(b - a + 1) + uint32_t(c.z - a);
 }
 }  // namespace shells
 
@@ -94,8 +130,7 @@ void RadialCoder::encode(RangeEncoder& rc, const CorrectionContext& ctx, Vec3i c
   uint32_t r = rounded_length(c);
   length_[ctx.predictor][rich_ ? ctx.parent_class : 0].encode(rc, r);
   if (r > uint32_t(kRadialMaxShell)) { escape_.encode(rc, ctx, c); return; }
-  const auto& s = shells::shell(r);
-  rc.encode_uniform(shells::index_of(c, r), uint32_t(s.size()));
+  rc.encode_uniform(shells::index_of(c, r), shells::size(r));
 }
 
 }  // namespace ptz

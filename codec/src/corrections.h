@@ -28,11 +28,14 @@ uint32_t rounded_length(Vec3i c);
 
 // The grid vectors of one rounded length, in (x, y, z) lexicographic order.  One
 // table per process; each shell is built on first use (thread-safe), so small
-// corrections never pay for the big shells.
+// corrections never pay for the big shells.  The decoder reads the table; the
+// encoder needs only each vector's place in it and the shell's size, which come
+// from a directory of the shell's columns instead (see corrections.cpp).
 namespace shells {
 struct Entry { int8_t x, y, z; };
 const std::vector<Entry>& shell(uint32_t r);  // r <= kRadialMaxShell
-uint32_t index_of(Vec3i c, uint32_t r);       // c must have rounded length r
+uint32_t size(uint32_t r);                    // shell(r).size(), without the table
+uint32_t index_of(Vec3i c, uint32_t r);       // c's place in shell(r); c must have rounded length r
 }  // namespace shells
 
 // What encoder and decoder both know about a correction before it is coded: the

@@ -6,7 +6,6 @@
 #include <chrono>
 #include <cmath>
 #include <cstdint>
-#include <future>
 #include <memory>
 #include <new>
 #include <system_error>
@@ -479,14 +478,6 @@ void encode_chunk(UniquePoints in_xyz_order, const EncodeOptions& opt, int bits,
   st.parts = graph.part_root.size();
   for (double l : graph.part_L) st.max_L = std::max(st.max_L, l);
   Candidate& kept = out.kept;
-  // The radial coder's table of shells, built on the free core while this one grows
-  // the forest (one thread's work); the writers would build it on first use, on the
-  // way (igea: 6 ms).  A shell still being built when a writer needs it is waited
-  // for.  A smaller chunk's forest would be done first, and wait for the table.
-  constexpr size_t kShellsAheadAbove = 65536;  // unique points
-  std::future<void> shells;
-  if (opt.coder != Coder::axial && opt.threads > 1 && u.points.size() > kShellsAheadAbove)
-    shells = std::async(std::launch::async, [] { for (uint32_t r = 0; r <= kRadialMaxShell; ++r) shells::shell(r); });
   const std::vector<TreeCost> costs = tree_costs(opt.effort, bits);
   for (size_t t = 0; t < costs.size(); ++t) {
     Plan plan;
@@ -496,7 +487,6 @@ void encode_chunk(UniquePoints in_xyz_order, const EncodeOptions& opt, int bits,
       child_lists(forest, graph.part_root, plan);
     }
     lap(st.forest_seconds);
-    if (shells.valid()) shells.get();
     // The last forest is built: the graph's memory goes before the candidates'
     // comes (the peak per point stays that of one forest and its candidates).
     if (t + 1 == costs.size()) graph = EdgeGraph{};

@@ -32,7 +32,7 @@ namespace {
 float shell_bits(uint32_t r) {
   static std::array<float, kRadialMaxShell + 1> bits;
   static std::array<std::once_flag, kRadialMaxShell + 1> done;
-  std::call_once(done[r], [r] { bits[r] = float(std::log2(double(shells::shell(r).size()))); });
+  std::call_once(done[r], [r] { bits[r] = float(std::log2(double(shells::size(r)))); });
   return bits[r];
 }
 }  // namespace
