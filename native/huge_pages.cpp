@@ -74,7 +74,8 @@ void* map_aligned(std::size_t n) {
 // about 130 us (a loop touching one byte per page of a fresh mapping).  igea: 2,676
 // faults -> 1,256 and encoding about 4% faster (median of 10 interleaved runs), for
 // 3 MB more resident (a 2 MiB page is resident whole); the radial coder's table of
-// shells, 3 MB of small blocks, had been a quarter of the faults.  (glibc's glibc.malloc.hugetlb=1
+// shells, 3 MB of small blocks, had been a quarter of the faults (the encoder has
+// since stopped building it; the decoder still does).  (glibc's glibc.malloc.hugetlb=1
 // tunable does the same, but a program cannot set it for itself.)  Helper
 // threads' malloc arenas are mappings of their own, and keep 4 KiB pages.
 constexpr std::size_t kHeapStep = std::size_t(16) << 20;

@@ -3,6 +3,8 @@
 #pragma once
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <random>
 #include <vector>
 
 #include "geometry.h"
@@ -25,6 +27,23 @@ inline std::vector<ptz::Vec3i> sorted_unique(std::vector<ptz::Vec3i> p) {
   });
   p.erase(std::unique(p.begin(), p.end()), p.end());
   return p;
+}
+
+// The points a random permutation apart: stored in shuffled order, ranked by
+// their place in `pts` (as the encoder stores a chunk in Morton order and ranks it
+// in (x, y, z) order).
+struct Shuffled {
+  std::vector<ptz::Vec3i> pts;
+  std::vector<uint32_t> rank;  // of each stored point: its index in the original
+};
+inline Shuffled shuffled(const std::vector<ptz::Vec3i>& pts, unsigned seed) {
+  std::vector<uint32_t> order(pts.size());
+  for (uint32_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::shuffle(order.begin(), order.end(), std::mt19937(seed));
+  Shuffled s;
+  for (uint32_t o : order) s.pts.push_back(pts[o]);
+  s.rank = order;
+  return s;
 }
 
 }  // namespace ptz_test

@@ -11,6 +11,8 @@
 
 using namespace ptz;
 using ptz_test::grid_sheet;
+using ptz_test::Shuffled;
+using ptz_test::shuffled;
 using ptz_test::sorted_unique;
 
 namespace {
@@ -89,22 +91,6 @@ std::vector<Vec3i> turned(std::vector<Vec3i> p, int times) {
   for (Vec3i& v : p)
     for (int t = 0; t < times; ++t) v = {v.z, v.x, v.y};
   return sorted_unique(std::move(p));
-}
-
-// The points a random permutation apart: stored in shuffled order, ranked by
-// their place in `pts`.
-struct Shuffled {
-  std::vector<Vec3i> pts;
-  std::vector<uint32_t> rank;  // of each stored point: its index in the original
-};
-Shuffled shuffled(const std::vector<Vec3i>& pts, unsigned seed) {
-  std::vector<uint32_t> order(pts.size());
-  for (uint32_t i = 0; i < order.size(); ++i) order[i] = i;
-  std::shuffle(order.begin(), order.end(), std::mt19937(seed));
-  Shuffled s;
-  for (uint32_t o : order) s.pts.push_back(pts[o]);
-  s.rank = order;
-  return s;
 }
 
 std::vector<uint32_t> row(const EdgeGraph& g, uint32_t v) {

@@ -5,7 +5,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <random>
 
 #include "edge_graph.h"
 #include "grid_points.h"
@@ -14,6 +13,8 @@
 
 using namespace ptz;
 using ptz_test::grid_sheet;
+using ptz_test::Shuffled;
+using ptz_test::shuffled;
 using ptz_test::sorted_unique;
 
 namespace {
@@ -93,11 +94,9 @@ TEST_CASE("spanning tree: points stored in another order and ranked grow the sam
   // (x, y, z) order.  A grid sheet ties at almost every step.
   const std::vector<TreeCost> costs{{5.0, 0.0}, {5.0, 0.5}, {0.0, 0.0, true}};
   for (const std::vector<Vec3i>& pts : {grid_sheet(70, 60), layers_and_patch()}) {
-    std::vector<uint32_t> order(pts.size());  // stored point v is pts[order[v]], ranked order[v]
-    for (uint32_t i = 0; i < order.size(); ++i) order[i] = i;
-    std::shuffle(order.begin(), order.end(), std::mt19937(3));
-    std::vector<Vec3i> stored;
-    for (uint32_t o : order) stored.push_back(pts[o]);
+    const Shuffled s = shuffled(pts, 3);
+    const std::vector<Vec3i>& stored = s.pts;
+    const std::vector<uint32_t>& order = s.rank;  // stored point v is pts[order[v]], ranked order[v]
     const EdgeGraph ga = build_edge_graph(pts, 8, 1), gb = build_edge_graph(stored, 8, 1, order);
     for (size_t c = 0; c < costs.size(); ++c) {
       const SpanningForest a = build_spanning_forest(pts, ga, costs[c]);

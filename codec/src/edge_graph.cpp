@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <atomic>
-#include <chrono>
 #include <cmath>
 #include <memory>
 #include <mutex>
@@ -12,6 +11,7 @@
 
 #include "parallel.h"
 #include "radix_sort.h"
+#include "stage_clock.h"
 
 namespace ptz {
 namespace {
@@ -131,11 +131,9 @@ struct CellGrid {
 // in the order the points are stored, which reads them straight through (the
 // encoder's Morton order holds each cell's points together, so the rank look-ups
 // below stay near each other too), and radix_sort is stable: each cell's points
-// are then put in rank order on their own.
-void bucket(const std::vector<Vec3i>& pts, const std::vector<uint32_t>& rank, int shift, CellGrid& g) {
+// are then put in rank order on their own.  `hi` is the largest coordinate.
+void bucket(const std::vector<Vec3i>& pts, const std::vector<uint32_t>& rank, int32_t hi, int shift, CellGrid& g) {
   const uint32_t n = uint32_t(pts.size());
-  int32_t hi = 0;
-  for (const Vec3i& p : pts) hi = std::max({hi, p.x, p.y, p.z});
   g.shift = shift;
   g.field = bit_length(uint64_t(hi >> shift) + 2 * CellGrid::kReach);
   std::vector<uint64_t> key(n);
@@ -199,7 +197,7 @@ void bucket_points(const std::vector<Vec3i>& pts, const std::vector<uint32_t>& r
     if (per_cell > high && moved <= 0 && shift > min_shift) { --shift; moved = -1; continue; }
     break;
   }
-  bucket(pts, rank, shift, g);
+  bucket(pts, rank, hi, shift, g);
 }
 
 // The k nearest others of each point from the 3x3x3 block of cells around it (or
@@ -298,13 +296,17 @@ class CellSearch {
     WideBlock wide_[2];  // reach 4 and 8
   };
 
+  // The distance along one axis from coordinate v to the nearest face of the slab
+  // of cells d cells away from v's own (0 for its own slab).
+  int64_t gap(int32_t v, int d) const {
+    const int64_t side = int64_t(1) << g_.shift, low = side - 1;
+    return d < 0 ? (v & low) + 1 + (-d - 1) * side : d > 0 ? side - (v & low) + (d - 1) * side : 0;
+  }
+
   // Squared distance below which every point outside the block lies: to the
-  // block's nearest face, plus one (the faces are between grid points).
+  // block's nearest face, the slabs just beyond it on either side.
   int64_t outside_bound(int32_t px, int32_t py, int32_t pz, int reach = 1) const {
-    auto axis = [&](int32_t v) {
-      const int64_t cell = v >> g_.shift, side = int64_t(1) << g_.shift;
-      return std::min(v - (cell - reach) * side + 1, (cell + reach + 1) * side - v);
-    };
+    auto axis = [&](int32_t v) { return std::min(gap(v, -reach - 1), gap(v, reach + 1)); };
     int64_t b = std::min({axis(px), axis(py), axis(pz)});
     return b * b;
   }
@@ -319,12 +321,8 @@ class CellSearch {
     const size_t want = W ? W : size_t(k_) + 1;
     uint64_t top[W ? W : kMaxWant];
     for (size_t j = 0; j < want; ++j) top[j] = UINT64_MAX;
-    const int64_t side = int64_t(1) << g_.shift, low = side - 1;
-    // A run dx cells away along x is at least this far from the point (as the cells
-    // of the 3x3x3 block below), and likewise along y.
-    auto gap = [&](int32_t v, int d) -> int64_t {
-      return d < 0 ? (v & low) + 1 + (-d - 1) * side : d > 0 ? side - (v & low) + (d - 1) * side : 0;
-    };
+    // A run dx cells away along x is at least gap(px, dx) from the point, and
+    // likewise along y.
     for (const Range* r = runs; r != runs + count; ++r) {
       const int64_t gx = gap(px, r->dx), gy = gap(py, r->dy);
       if ((std::min<uint64_t>(uint64_t(gx * gx + gy * gy), UINT32_MAX - 1) << 32) >= top[want - 1]) continue;
@@ -352,16 +350,11 @@ class CellSearch {
     const size_t want = W ? W : size_t(k_) + 1;
     uint64_t top[W ? W : kMaxWant];
     for (size_t j = 0; j < want; ++j) top[j] = seeded ? out[j] : UINT64_MAX;
-    const int32_t side = int32_t(1) << g_.shift, low = side - 1;
-    // gap[axis][offset + 2]^2: 0 inside the point's own slab of cells, else to the
-    // nearest face of the slab `offset` cells away.
+    // gap2[axis][offset + 2]: gap^2 to the slab `offset` cells away.
     int64_t gap2[3][5];
     const int32_t p[3] = {px, py, pz};
-    for (int a = 0; a < 3; ++a) {
-      const int64_t before = (p[a] & low) + 1, after = side - (p[a] & low);
-      gap2[a][0] = (before + side) * (before + side); gap2[a][1] = before * before; gap2[a][2] = 0;
-      gap2[a][3] = after * after; gap2[a][4] = (after + side) * (after + side);
-    }
+    for (int a = 0; a < 3; ++a)
+      for (int d = -2; d <= 2; ++d) gap2[a][d + 2] = gap(p[a], d) * gap(p[a], d);
     for (const BlockCell* c = cells; c != cells + count; ++c) {
       // The near cells are scanned whole: the list is seldom full before them.
       const uint64_t bound = uint64_t(gap2[0][c->dx + 2] + gap2[1][c->dy + 2] + gap2[2][c->dz + 2]);
@@ -678,12 +671,7 @@ EdgeGraph build_edge_graph(const std::vector<Vec3i>& pts, int k, int threads, co
   const uint32_t n = uint32_t(pts.size());
   GraphTimes unused;
   GraphTimes& t = times ? *times : unused;
-  auto mark = std::chrono::steady_clock::now();
-  auto lap = [&mark](double& seconds) {
-    const auto now = std::chrono::steady_clock::now();
-    seconds += std::chrono::duration<double>(now - mark).count();
-    mark = now;
-  };
+  StageClock lap;
   EdgeGraph g;
   std::vector<uint32_t> length;  // of each adjacency entry
   NearestNeighbours nn = nearest_neighbours(pts, rank, k, threads);

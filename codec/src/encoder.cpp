@@ -3,7 +3,6 @@
 //   -> spanning forest (spanning_tree) -> predictors, normals, corrections
 //   -> B/L/R/F/T, geometry and duplicate streams -> container.
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <memory>
@@ -20,6 +19,7 @@
 #include "quantize.h"
 #include "radix_sort.h"
 #include "spanning_tree.h"
+#include "stage_clock.h"
 
 namespace ptz {
 namespace {
@@ -438,19 +438,6 @@ std::vector<TreeCost> tree_costs(int effort, int bits) {
   }
   return costs;
 }
-
-// The stage times of EncodeStats: lap(seconds) adds the time since the last lap.
-class StageClock {
- public:
-  void operator()(double& seconds) {
-    const auto now = std::chrono::steady_clock::now();
-    seconds += std::chrono::duration<double>(now - mark_).count();
-    mark_ = now;
-  }
-
- private:
-  std::chrono::steady_clock::time_point mark_ = std::chrono::steady_clock::now();
-};
 
 // One chunk's encoding: the smallest candidate over the tree costs the effort level
 // allows, its table entry, and the best stream bytes of each coder (0: not tried).
