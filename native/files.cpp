@@ -112,15 +112,19 @@ std::string would_clobber(const std::string& path, bool force) {
   return path + ": already exists (use -f to overwrite)";
 }
 
+// Said by the commands' early check and by write_file_atomic, which keeps its own
+// check for callers that did not ask first.
+constexpr const char* kBinaryToTerminal = "refusing to write binary data to a terminal";
+
 bool refuse_binary_on_terminal() {
   if (!isatty(STDOUT_FILENO)) return false;
-  std::fprintf(stderr, "ptz: refusing to write binary data to a terminal\n");
+  std::fprintf(stderr, "ptz: %s\n", kBinaryToTerminal);
   return true;
 }
 
 bool write_file_atomic(const std::string& path, const std::vector<uint8_t>& data, std::string& error) {
   if (path == "-") {
-    if (isatty(STDOUT_FILENO)) { error = "refusing to write binary data to a terminal"; return false; }
+    if (isatty(STDOUT_FILENO)) { error = kBinaryToTerminal; return false; }
     if (std::fwrite(data.data(), 1, data.size(), stdout) != data.size() || std::fflush(stdout) != 0) {
       error = "write error on standard output"; return false;
     }
