@@ -10,4 +10,5 @@ sh models/build.sh
 port=${PORT:-8080}
 echo "viewer:     http://127.0.0.1:$port/web/index.html"
 echo "speed test: http://127.0.0.1:$port/web/speed.html"
+echo "embedding:  http://127.0.0.1:$port/web/embed.html  (the smallest PTZLoader page, a template)"
 exec node tools/serve.mjs --port "$port"

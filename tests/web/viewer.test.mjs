@@ -451,6 +451,47 @@ test('viewer without WebGL shows an error instead of a blank page', { timeout: 6
   }
 });
 
+test('embed.html, the minimal PTZLoader page: draws the file it is given and shows a failed load as text', { timeout: 60000 }, async () => {
+  const m = model(DEFAULT_MODEL);
+  const page = await newPage(browser);
+  try {
+    await page.goto(`${base}web/embed.html?src=/models/out/${m.file}`);
+    assert.equal(await settle(page), 'done', JSON.stringify(await page.evaluate(() => window.__embed)));
+    const r = await page.evaluate(() => window.__embed);
+    assert.equal(r.points, m.points);
+    assert.equal(r.ptz.count, m.points);
+    assert.ok(r.radius > 0);
+    // The frame the page's animation loop has just drawn: a callback queued now runs
+    // after the loop's in the next frame, before the buffer is shown and cleared.
+    const lit = await page.evaluate(() => new Promise((resolve) => requestAnimationFrame(() => {
+      const gl = document.querySelector('canvas').getContext('webgl2');
+      const w = gl.drawingBufferWidth, h = gl.drawingBufferHeight;
+      const px = new Uint8Array(w * h * 4);
+      gl.readPixels(0, 0, w, h, gl.RGBA, gl.UNSIGNED_BYTE, px);
+      let n = 0;  // pixels that are not the background, 0x101418
+      for (let i = 0; i < px.length; i += 4) {
+        if (Math.abs(px[i] - 0x10) + Math.abs(px[i + 1] - 0x14) + Math.abs(px[i + 2] - 0x18) > 24) n++;
+      }
+      resolve({ lit: n, total: w * h });
+    })));
+    assert.ok(lit.lit > 0.02 * lit.total, `only ${lit.lit} of ${lit.total} pixels lit`);
+    assert.ok(lit.lit < 0.9 * lit.total, `${lit.lit} of ${lit.total} pixels lit: a blob?`);
+    assert.equal(await page.locator('#error').textContent(), '');
+    await page.screenshot({ path: path.join(ARTIFACTS, 'embed.png') });
+    assert.deepEqual(page.problems, []);
+  } finally {
+    await page.close();
+  }
+  const missing = await newPage(browser);
+  try {
+    await missing.goto(`${base}web/embed.html?src=/models/out/no-such-file.ptz`);
+    assert.equal(await settle(missing), 'error');
+    assert.match(await missing.locator('#error').textContent(), /^THREE\.PTZLoader: .*404/);
+  } finally {
+    await missing.close();
+  }
+});
+
 test('PTZLoader: a file of several chunks is spread over the pool and joins to exactly the one-worker result', { timeout: 90000 }, async () => {
   assert.ok(hasNative(), 'the native CLI makes the chunked file');
   const dir = fs.mkdtempSync(path.join(os.tmpdir(), 'ptz-split-'));
