@@ -99,6 +99,19 @@ std::string trees_kept(const EncodeStats& s) {
   return out;
 }
 
+// The neighbour graphs the chunks kept (EncodeStats::graphs), as their k nearest:
+// "6", or "6 3, 4 1".
+std::string graphs_kept(const EncodeStats& s) {
+  std::string out;
+  for (size_t i = 0; i < s.graphs.size(); ++i) {
+    if (!s.graphs[i]) continue;
+    if (!out.empty()) out += ", ";
+    out += std::to_string(kGraphNeighbours[i]);
+    if (s.chunks > 1) out += " " + std::to_string(s.graphs[i]);
+  }
+  return out;
+}
+
 std::string details(const Job& j) {
   const EncodeStats& s = j.stats;
   const double n = double(s.points);
@@ -107,12 +120,13 @@ std::string details(const Job& j) {
   char buf[768];
   std::snprintf(buf, sizeof buf,
                 "  unique %llu, chunks %u, parts %llu, L %.1f, predictors B %.1f%% L %.1f%% R %.1f%% F %.1f%%, correction %.2f,"
-                " tree %.2f + geometry %.2f + duplicates %.2f bpp, axial %s, radial %s, spanning tree %s;"
+                " tree %.2f + geometry %.2f + duplicates %.2f bpp, axial %s, radial %s, spanning tree %s, graph of %s nearest;"
                 " seconds: quantise %.3f, graph %.3f (neighbours %.3f, rows %.3f, bounds %.3f), forest %.3f, streams %.3f",
                 (unsigned long long)s.unique_points, s.chunks, (unsigned long long)s.parts, s.max_L,
                 pp[0], pp[1], pp[2], pp[3], s.mean_correction, 8.0 * s.tree_bytes / n, 8.0 * s.geometry_bytes / n,
                 8.0 * s.duplicate_bytes / n, s.axial_bytes ? human_bytes(s.axial_bytes).c_str() : "-",
-                s.radial_bytes ? human_bytes(s.radial_bytes).c_str() : "-", trees_kept(s).c_str(), s.quantize_seconds, s.graph_seconds,
+                s.radial_bytes ? human_bytes(s.radial_bytes).c_str() : "-", trees_kept(s).c_str(), graphs_kept(s).c_str(),
+                s.quantize_seconds, s.graph_seconds,
                 s.neighbours_seconds, s.rows_seconds, s.bounds_seconds, s.forest_seconds, s.streams_seconds);
   return buf;
 }
@@ -139,6 +153,7 @@ void json_job(Json& js, const Job& j) {
     predictor_percent(s.predictors, predictors);
     js.array_field("predictors_percent", predictors);
     js.field("spanning_tree", trees_kept(s));
+    js.field("graph_neighbours", graphs_kept(s));
     js.field("seconds", j.seconds);
     js.field("quantize_seconds", s.quantize_seconds);
     js.field("graph_seconds", s.graph_seconds);

@@ -110,7 +110,9 @@ TEST_CASE("cli: --chunk-points cuts a cloud into chunks that info reports and de
   const std::string json = ptz_stdout("encode --json -f --chunk-points 500 " + quote(in) + " -o " + quote(t.at("c.ptz")));
   CHECK(json.find("\"chunks\":4") != std::string::npos);
   CHECK(json.find("\"spanning_tree\":\"paper 4\"") != std::string::npos);  // effort 1: the paper's tree in every chunk
-  CHECK(ptz("encode -v -f " + quote(in) + " -o " + quote(t.at("one.ptz"))).err.find("spanning tree paper;") != std::string::npos);
+  CHECK(json.find("\"graph_neighbours\":\"6 4\"") != std::string::npos);  // and its graph of the 6 nearest
+  CHECK(ptz("encode -v -f " + quote(in) + " -o " + quote(t.at("one.ptz"))).err.find("spanning tree paper, graph of 6 nearest;") !=
+        std::string::npos);
   // The same points either way (as sorted raw grids).
   REQUIRE(ptz("decode -q " + quote(t.at("c.ptz")) + " --raw-grid " + quote(t.at("c.bin"))).exit == 0);
   REQUIRE(ptz("decode -q " + quote(t.at("one.ptz")) + " --raw-grid " + quote(t.at("one.bin"))).exit == 0);

@@ -188,6 +188,37 @@ TEST_CASE("effort 2: the estimated-rate tree is kept for a depth image, not for 
   }
 }
 
+// Effort 1 builds the graph of the 6 nearest only; effort 2 each size of
+// kGraphNeighbours, and keeps one.
+TEST_CASE("effort 2: tries every neighbour graph size and keeps one, effort 1 the 6 nearest only", "[roundtrip]") {
+  REQUIRE(ptz::kGraphNeighbours[0] == 6);
+  bool other = false;  // some cloud keeps a graph that effort 1 does not build
+  struct Expect { const char* name; Points points; };
+  for (const Expect& e : {Expect{"depth image", depth_image(160, 120)}, Expect{"curved sheet", wavy_grid(160, 140)},
+                          Expect{"sphere and plane", concat(random_sphere(1500), plane_grid(25, 25))}}) {
+    INFO(e.name);
+    std::vector<double> xyz(e.points.begin(), e.points.end());
+    ptz::EncodeOptions opt;
+    std::vector<uint8_t> one, two;
+    ptz::EncodeStats s1, s2;
+    REQUIRE(ptz::encode(xyz.data(), xyz.size() / 3, opt, one, &s1).ok());
+    opt.effort = 2;
+    REQUIRE(ptz::encode(xyz.data(), xyz.size() / 3, opt, two, &s2).ok());
+    CHECK(s1.graphs == (std::array<uint32_t, ptz::kGraphSizes>{1, 0, 0, 0}));
+    uint32_t kept = 0;
+    for (uint32_t c : s2.graphs) kept += c;
+    CHECK(kept == 1);
+    other = other || !s2.graphs[0];
+    CHECK(two.size() <= one.size());
+    // The header's parts are those of the graph that was kept.
+    ptz::Cloud b;
+    REQUIRE(ptz::decode(two.data(), two.size(), b).ok());
+    CHECK(b.header.parts == s2.parts);
+    CHECK(decoded_grid(b) == expected_grid(e.points, b.header));
+  }
+  CHECK(other);  // measured: the depth image keeps 5 neighbours, the sphere and plane 4
+}
+
 TEST_CASE("lossless re-encoding: decode, encode again and decode give the same points", "[roundtrip]") {
   Points p = concat(wavy_grid(50, 50), random_noise(200));
   std::vector<uint8_t> first = encode_or_fail(p, ptz::Coder::automatic);

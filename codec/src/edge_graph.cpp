@@ -241,7 +241,6 @@ class CellSearch {
     uint64_t key = UINT64_MAX;  // the cell it was gathered around
     std::vector<BlockCell> cells;
   };
-  static constexpr size_t kWant = kNeighbours + 1;
 
   // One thread's walk over its cells: the block cursors and runs are its own.
   class Worker {
@@ -441,8 +440,15 @@ class CellSearch {
                  size_t& got, bool seeded = false) const {
     const int32_t px = g_.x[s], py = g_.y[s], pz = g_.z[s];
     const size_t want = size_t(k_) + 1;  // one more than kept: all of the k nearest are then provably in the block
-    if (want == kWant) nearest<kWant>(cells, count, near, px, py, pz, top, seeded);
-    else nearest<0>(cells, count, near, px, py, pz, top, seeded);
+    // A fixed list length keeps the list in registers: one for each graph size the
+    // encoder builds (kGraphNeighbours, checked below), any other k by the general loop.
+    switch (want) {
+      case 5: nearest<5>(cells, count, near, px, py, pz, top, seeded); break;
+      case 6: nearest<6>(cells, count, near, px, py, pz, top, seeded); break;
+      case 7: nearest<7>(cells, count, near, px, py, pz, top, seeded); break;
+      case 9: nearest<9>(cells, count, near, px, py, pz, top, seeded); break;
+      default: nearest<0>(cells, count, near, px, py, pz, top, seeded);
+    }
     got = 0;
     while (got < want && top[got] != UINT64_MAX) ++got;
     const size_t others = pts_.size() - 1;
@@ -487,6 +493,14 @@ class CellSearch {
   KdSearch kd_;
   CellGrid g_;
 };
+
+// Every graph size the encoder builds has its fixed-length list in CellSearch::search.
+constexpr bool fixed_lists_cover_graph_sizes() {
+  for (int k : kGraphNeighbours)
+    if (k + 1 != 5 && k + 1 != 6 && k + 1 != 7 && k + 1 != 9) return false;
+  return true;
+}
+static_assert(fixed_lists_cover_graph_sizes(), "add a case to CellSearch::search for the new graph size");
 
 NearestNeighbours nearest_neighbours(const std::vector<Vec3i>& pts, const std::vector<uint32_t>& rank, int k,
                                      int threads) {

@@ -439,58 +439,72 @@ std::vector<TreeCost> tree_costs(int effort, int bits) {
   return costs;
 }
 
-// One chunk's encoding: the smallest candidate over the tree costs the effort level
-// allows, its table entry, and the best stream bytes of each coder (0: not tried).
+// One chunk's encoding: the smallest candidate over the graphs and tree costs the
+// effort level allows, its table entry, and the best stream bytes of each coder
+// (0: not tried) with the kept graph and tree.
 struct ChunkCode {
   Candidate kept;
   ChunkEntry entry;
   size_t axial = 0, radial = 0;
-  size_t tree = 0;  // the index of the kept tree's cost in tree_costs()
+  size_t tree = 0;   // the index of the kept tree's cost in tree_costs()
+  size_t graph = 0;  // the index of the kept graph's size in kGraphNeighbours
 };
 
-// Steps 2 to 6 for one chunk's unique points.  `st` receives its parts, L and
-// stage times.  The graph is built once; each tree cost gives a forest and its
-// candidate encodings, and the smallest over all of them is kept.
+// The graph sizes the effort level builds, as places in kGraphNeighbours: effort 1
+// the first, effort 2 every one.
+size_t graph_sizes(int effort) { return effort >= 2 ? kGraphSizes : 1; }
+
+// Steps 2 to 6 for one chunk's unique points.  `st` receives the kept graph's parts
+// and L, and the stage times.  Each graph size gives a graph, each tree cost on it
+// a forest and its candidate encodings, and the smallest over all of them is kept
+// (the first of equals).  One graph is alive at a time.
 void encode_chunk(UniquePoints in_xyz_order, const EncodeOptions& opt, int bits, const ContextSet* contexts,
                   ChunkCode& out, EncodeStats& st) {
   StageClock lap;
   std::vector<uint32_t> rank;
   const UniquePoints u = in_morton_order(std::move(in_xyz_order), bits, rank);
-  GraphTimes graph_times;
-  EdgeGraph graph = build_edge_graph(u.points, kNeighbours, std::max(1, opt.threads), rank, &graph_times);
-  lap(st.graph_seconds);
-  st.neighbours_seconds = graph_times.neighbours;
-  st.rows_seconds = graph_times.rows;
-  st.bounds_seconds = graph_times.bounds;
-  st.parts = graph.part_root.size();
-  for (double l : graph.part_L) st.max_L = std::max(st.max_L, l);
   Candidate& kept = out.kept;
   const std::vector<TreeCost> costs = tree_costs(opt.effort, bits);
-  for (size_t t = 0; t < costs.size(); ++t) {
-    Plan plan;
-    {
-      SpanningForest forest = build_spanning_forest(u.points, graph, costs[t], rank);
-      edges_and_normals(forest, plan);
-      child_lists(forest, graph.part_root, plan);
-    }
-    lap(st.forest_seconds);
-    // The last forest is built: the graph's memory goes before the candidates'
-    // comes (the peak per point stays that of one forest and its candidates).
-    if (t + 1 == costs.size()) graph = EdgeGraph{};
-    std::vector<Candidate> candidates = write_candidates(u, plan, opt, bits, contexts);
-    lap(st.streams_seconds);
-    size_t b = 0, axial = 0, radial = 0;
-    for (size_t i = 0; i < candidates.size(); ++i) {
-      const size_t size = candidates[i].bytes();
-      if (size < candidates[b].bytes()) b = i;
-      size_t& per_coder = candidates[i].coder == Coder::axial ? axial : radial;
-      if (!per_coder || size < per_coder) per_coder = size;
-    }
-    if (kept.streams.empty() || candidates[b].bytes() < kept.bytes()) {
-      kept = std::move(candidates[b]);
-      out.axial = axial;
-      out.radial = radial;
-      out.tree = t;
+  const size_t sizes = graph_sizes(opt.effort);
+  for (size_t g = 0; g < sizes; ++g) {
+    GraphTimes graph_times;
+    EdgeGraph graph = build_edge_graph(u.points, kGraphNeighbours[g], std::max(1, opt.threads), rank, &graph_times);
+    lap(st.graph_seconds);
+    st.neighbours_seconds += graph_times.neighbours;
+    st.rows_seconds += graph_times.rows;
+    st.bounds_seconds += graph_times.bounds;
+    const size_t parts = graph.part_root.size();
+    double max_L = 0;
+    for (double l : graph.part_L) max_L = std::max(max_L, l);
+    for (size_t t = 0; t < costs.size(); ++t) {
+      Plan plan;
+      {
+        SpanningForest forest = build_spanning_forest(u.points, graph, costs[t], rank);
+        edges_and_normals(forest, plan);
+        child_lists(forest, graph.part_root, plan);
+      }
+      lap(st.forest_seconds);
+      // The graph's last forest is built: its memory goes before the candidates'
+      // comes (the peak per point stays that of one forest and its candidates).
+      if (t + 1 == costs.size()) graph = EdgeGraph{};
+      std::vector<Candidate> candidates = write_candidates(u, plan, opt, bits, contexts);
+      lap(st.streams_seconds);
+      size_t b = 0, axial = 0, radial = 0;
+      for (size_t i = 0; i < candidates.size(); ++i) {
+        const size_t size = candidates[i].bytes();
+        if (size < candidates[b].bytes()) b = i;
+        size_t& per_coder = candidates[i].coder == Coder::axial ? axial : radial;
+        if (!per_coder || size < per_coder) per_coder = size;
+      }
+      if (kept.streams.empty() || candidates[b].bytes() < kept.bytes()) {
+        kept = std::move(candidates[b]);
+        out.axial = axial;
+        out.radial = radial;
+        out.tree = t;
+        out.graph = g;
+        st.parts = parts;
+        st.max_L = max_L;
+      }
     }
   }
   ChunkEntry& e = out.entry;
@@ -642,6 +656,7 @@ Status encode_cloud(const double* xyz, size_t count, const EncodeOptions& opt, s
     st.duplicate_bytes += c.entry.duplicate_bytes;
     for (int p = 0; p < 4; ++p) st.predictors[p] += c.kept.predictors[p];
     ++st.trees[c.tree];
+    ++st.graphs[c.graph];
     length_sum += c.kept.length_sum;
     for (auto& stream : c.kept.streams) streams.push_back(std::move(stream));
   }

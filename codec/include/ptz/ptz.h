@@ -84,6 +84,13 @@ constexpr size_t kTreeCosts = 5;
 // The short name of the i-th ("paper", ..., "rate"), or nullptr past the last.
 const char* tree_cost_name(size_t i);
 
+// The sizes of neighbour graph the encoder builds, as the k nearest each point
+// keeps, in the order of EncodeStats::graphs: effort 1 builds the first only,
+// effort 2 each of them (and every tree cost on each).  The format does not
+// depend on them.
+constexpr size_t kGraphSizes = 4;
+constexpr int kGraphNeighbours[kGraphSizes] = {6, 4, 5, 8};
+
 struct EncodeStats {
   uint64_t points = 0;          // input points
   uint64_t unique_points = 0;   // after quantisation and merging duplicates
@@ -103,6 +110,9 @@ struct EncodeStats {
   // lateral credit (effort 1's only cost), 1 that with a base credit, 2 and 3
   // lateral penalties of 2 and 3.5 steps, 4 the estimated rate.
   std::array<uint32_t, kTreeCosts> trees{};
+  // How many chunks kept the neighbour graph of each size, by its place in
+  // kGraphNeighbours.
+  std::array<uint32_t, kGraphSizes> graphs{};
   // Wall time of each stage, seconds: quantising and merging duplicates, the
   // neighbour graph, the spanning forest(s) with their edges, normals and child
   // lists, and the candidate encodings (all trees, for effort 2).  With several
