@@ -450,63 +450,108 @@ struct ChunkCode {
   size_t graph = 0;  // the index of the kept graph's size in kGraphNeighbours
 };
 
-// The graph sizes the effort level builds, as places in kGraphNeighbours: effort 1
-// the first, effort 2 every one.
-size_t graph_sizes(int effort) { return effort >= 2 ? kGraphSizes : 1; }
+// One chunk's search over neighbour graphs and tree costs: each tree tried gives a
+// forest and its candidate encodings, and the smallest candidate of all is kept (the
+// first of equals), with the parts and L of its graph.
+class TreeSearch {
+ public:
+  TreeSearch(const UniquePoints& u, const std::vector<uint32_t>& rank, const EncodeOptions& opt, int bits,
+             const ContextSet* contexts, ChunkCode& out, EncodeStats& st, StageClock& lap)
+      : u_(u), rank_(rank), opt_(opt), bits_(bits), contexts_(contexts), costs_(tree_costs(opt.effort, bits)),
+        out_(out), st_(st), lap_(lap) {}
+
+  // Effort 1: the paper's tree on the graph of kGraphNeighbours[0].  Effort 2: the
+  // paper's tree on every graph size picks the graph, then every other cost is tried
+  // on that graph.  Measured on the shared and demo models (2026-12-17), this finds
+  // the smallest of all 20 combinations on 14 of 16, and is 0.17% and 0.26% larger
+  // on the other two (bunny, the building), in 8 trees instead of 20.
+  void run() {
+    if (opt_.effort < 2) {
+      Graph g = build(0);
+      try_tree(g, 0, true);
+      return;
+    }
+    for (size_t g = 0; g < kGraphSizes; ++g) {
+      Graph graph = build(g);
+      try_tree(graph, 0, true);
+    }
+    Graph graph = build(out_.graph);
+    for (size_t t = 1; t < costs_.size(); ++t) try_tree(graph, t, t + 1 == costs_.size());
+  }
+
+ private:
+  struct Graph {
+    size_t size;  // its place in kGraphNeighbours
+    EdgeGraph edges;
+    size_t parts;
+    double max_L;
+  };
+
+  Graph build(size_t g) {
+    GraphTimes times;
+    Graph out{g, build_edge_graph(u_.points, kGraphNeighbours[g], std::max(1, opt_.threads), rank_, &times), 0, 0};
+    lap_(st_.graph_seconds);
+    st_.neighbours_seconds += times.neighbours;
+    st_.rows_seconds += times.rows;
+    st_.bounds_seconds += times.bounds;
+    out.parts = out.edges.part_root.size();
+    for (double l : out.edges.part_L) out.max_L = std::max(out.max_L, l);
+    return out;
+  }
+
+  // The tree of cost t on `g`, its candidates, and the smallest kept if it is the
+  // smallest so far.  `last`: the graph is not needed after this forest, and its
+  // memory goes before the candidates' comes (the peak per point stays that of one
+  // graph's forest and its candidates).
+  void try_tree(Graph& g, size_t t, bool last) {
+    Plan plan;
+    {
+      SpanningForest forest = build_spanning_forest(u_.points, g.edges, costs_[t], rank_);
+      edges_and_normals(forest, plan);
+      child_lists(forest, g.edges.part_root, plan);
+    }
+    lap_(st_.forest_seconds);
+    if (last) g.edges = EdgeGraph{};
+    std::vector<Candidate> candidates = write_candidates(u_, plan, opt_, bits_, contexts_);
+    lap_(st_.streams_seconds);
+    size_t b = 0, axial = 0, radial = 0;
+    for (size_t i = 0; i < candidates.size(); ++i) {
+      const size_t size = candidates[i].bytes();
+      if (size < candidates[b].bytes()) b = i;
+      size_t& per_coder = candidates[i].coder == Coder::axial ? axial : radial;
+      if (!per_coder || size < per_coder) per_coder = size;
+    }
+    Candidate& kept = out_.kept;
+    if (!kept.streams.empty() && candidates[b].bytes() >= kept.bytes()) return;
+    kept = std::move(candidates[b]);
+    out_.axial = axial;
+    out_.radial = radial;
+    out_.tree = t;
+    out_.graph = g.size;
+    st_.parts = g.parts;
+    st_.max_L = g.max_L;
+  }
+
+  const UniquePoints& u_;
+  const std::vector<uint32_t>& rank_;
+  const EncodeOptions& opt_;
+  const int bits_;
+  const ContextSet* contexts_;
+  const std::vector<TreeCost> costs_;
+  ChunkCode& out_;
+  EncodeStats& st_;
+  StageClock& lap_;  // started before the chunk's points were put in Morton order
+};
 
 // Steps 2 to 6 for one chunk's unique points.  `st` receives the kept graph's parts
-// and L, and the stage times.  Each graph size gives a graph, each tree cost on it
-// a forest and its candidate encodings, and the smallest over all of them is kept
-// (the first of equals).  One graph is alive at a time.
+// and L, and the stage times.
 void encode_chunk(UniquePoints in_xyz_order, const EncodeOptions& opt, int bits, const ContextSet* contexts,
                   ChunkCode& out, EncodeStats& st) {
   StageClock lap;
   std::vector<uint32_t> rank;
   const UniquePoints u = in_morton_order(std::move(in_xyz_order), bits, rank);
-  Candidate& kept = out.kept;
-  const std::vector<TreeCost> costs = tree_costs(opt.effort, bits);
-  const size_t sizes = graph_sizes(opt.effort);
-  for (size_t g = 0; g < sizes; ++g) {
-    GraphTimes graph_times;
-    EdgeGraph graph = build_edge_graph(u.points, kGraphNeighbours[g], std::max(1, opt.threads), rank, &graph_times);
-    lap(st.graph_seconds);
-    st.neighbours_seconds += graph_times.neighbours;
-    st.rows_seconds += graph_times.rows;
-    st.bounds_seconds += graph_times.bounds;
-    const size_t parts = graph.part_root.size();
-    double max_L = 0;
-    for (double l : graph.part_L) max_L = std::max(max_L, l);
-    for (size_t t = 0; t < costs.size(); ++t) {
-      Plan plan;
-      {
-        SpanningForest forest = build_spanning_forest(u.points, graph, costs[t], rank);
-        edges_and_normals(forest, plan);
-        child_lists(forest, graph.part_root, plan);
-      }
-      lap(st.forest_seconds);
-      // The graph's last forest is built: its memory goes before the candidates'
-      // comes (the peak per point stays that of one forest and its candidates).
-      if (t + 1 == costs.size()) graph = EdgeGraph{};
-      std::vector<Candidate> candidates = write_candidates(u, plan, opt, bits, contexts);
-      lap(st.streams_seconds);
-      size_t b = 0, axial = 0, radial = 0;
-      for (size_t i = 0; i < candidates.size(); ++i) {
-        const size_t size = candidates[i].bytes();
-        if (size < candidates[b].bytes()) b = i;
-        size_t& per_coder = candidates[i].coder == Coder::axial ? axial : radial;
-        if (!per_coder || size < per_coder) per_coder = size;
-      }
-      if (kept.streams.empty() || candidates[b].bytes() < kept.bytes()) {
-        kept = std::move(candidates[b]);
-        out.axial = axial;
-        out.radial = radial;
-        out.tree = t;
-        out.graph = g;
-        st.parts = parts;
-        st.max_L = max_L;
-      }
-    }
-  }
+  TreeSearch(u, rank, opt, bits, contexts, out, st, lap).run();
+  const Candidate& kept = out.kept;
   ChunkEntry& e = out.entry;
   e.unique_points = u.points.size();
   e.points = e.unique_points;
