@@ -41,7 +41,7 @@ int main(int argc, char** argv) {
         for (char& ch : name) ch = char(std::tolower(static_cast<unsigned char>(ch)));
         enc.coder = coders.at(name);
       });
-  e->add_option("--effort", enc.effort, "1: one spanning tree (default); 2: five tree costs, smallest kept (about 3x slower)")
+  e->add_option("--effort", enc.effort, "1: one spanning tree on the 6 nearest (default); 2: four neighbour graphs and five tree costs, smallest kept (about 6x slower)")
       ->check(CLI::Range(1, 2));
   e->add_option("--chunk-points", enc.chunk_points,
                 "Most unique points per chunk; a larger cloud is cut into independent chunks, encoded in parallel "

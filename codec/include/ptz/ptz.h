@@ -86,8 +86,8 @@ const char* tree_cost_name(size_t i);
 
 // The sizes of neighbour graph the encoder builds, as the k nearest each point
 // keeps, in the order of EncodeStats::graphs: effort 1 builds the first only,
-// effort 2 each of them (and every tree cost on each).  The format does not
-// depend on them.
+// effort 2 each of them (with the paper's tree, and then the other tree costs on the
+// one whose file was smallest).  The format does not depend on them.
 constexpr size_t kGraphSizes = 4;
 constexpr int kGraphNeighbours[kGraphSizes] = {6, 4, 5, 8};
 
