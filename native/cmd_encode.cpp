@@ -3,8 +3,10 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cstdio>
+#include <string>
 #include <thread>
 
 #include "batch.h"
@@ -87,29 +89,28 @@ std::string summary(const Job& j) {
   return buf;
 }
 
-// The spanning trees the chunks kept (EncodeStats::trees): "rate", or "paper 3, rate 1".
-std::string trees_kept(const EncodeStats& s) {
+// What the chunks kept, from per-choice chunk counts: each choice kept by some chunk,
+// by its name, with its count when the file has several chunks ("rate", or
+// "paper 3, rate 1").
+template <size_t N, class Name>
+std::string kept(const std::array<uint32_t, N>& chunks_per_choice, uint32_t chunks, Name name) {
   std::string out;
-  for (size_t i = 0; i < s.trees.size(); ++i) {
-    if (!s.trees[i]) continue;
+  for (size_t i = 0; i < N; ++i) {
+    if (!chunks_per_choice[i]) continue;
     if (!out.empty()) out += ", ";
-    out += tree_cost_name(i);
-    if (s.chunks > 1) out += " " + std::to_string(s.trees[i]);
+    out += name(i);
+    if (chunks > 1) out += " " + std::to_string(chunks_per_choice[i]);
   }
   return out;
 }
 
-// The neighbour graphs the chunks kept (EncodeStats::graphs), as their k nearest:
-// "6", or "6 3, 4 1".
+// The spanning trees (EncodeStats::trees) and the neighbour graphs, as their k
+// nearest (EncodeStats::graphs), that the chunks kept.
+std::string trees_kept(const EncodeStats& s) {
+  return kept(s.trees, s.chunks, [](size_t i) { return std::string(tree_cost_name(i)); });
+}
 std::string graphs_kept(const EncodeStats& s) {
-  std::string out;
-  for (size_t i = 0; i < s.graphs.size(); ++i) {
-    if (!s.graphs[i]) continue;
-    if (!out.empty()) out += ", ";
-    out += std::to_string(kGraphNeighbours[i]);
-    if (s.chunks > 1) out += " " + std::to_string(s.graphs[i]);
-  }
-  return out;
+  return kept(s.graphs, s.chunks, [](size_t i) { return std::to_string(kGraphNeighbours[i]); });
 }
 
 std::string details(const Job& j) {

@@ -160,19 +160,28 @@ TEST_CASE("tree cost names: one per cost, distinct, none past the last", "[round
   CHECK(ptz::tree_cost_name(ptz::kTreeCosts) == nullptr);
 }
 
+// One cloud encoded at effort 1 and at effort 2, with the stats of each.
+struct TwoEfforts {
+  std::vector<uint8_t> one, two;
+  ptz::EncodeStats s1, s2;
+};
+TwoEfforts encode_at_both_efforts(const Points& points) {
+  std::vector<double> xyz(points.begin(), points.end());
+  ptz::EncodeOptions opt;
+  TwoEfforts r;
+  REQUIRE(ptz::encode(xyz.data(), xyz.size() / 3, opt, r.one, &r.s1).ok());
+  opt.effort = 2;
+  REQUIRE(ptz::encode(xyz.data(), xyz.size() / 3, opt, r.two, &r.s2).ok());
+  return r;
+}
+
 // The rate tree wins by about 13% on the depth image and loses by about 4% on the
 // sheet (where the paper's cost and two of its variants tie).
 TEST_CASE("effort 2: the estimated-rate tree is kept for a depth image, not for a smooth sheet", "[roundtrip]") {
   struct Expect { const char* name; Points points; bool rate; };
   for (const Expect& e : {Expect{"depth image", depth_image(160, 120), true}, Expect{"curved sheet", wavy_grid(160, 140), false}}) {
     INFO(e.name);
-    std::vector<double> xyz(e.points.begin(), e.points.end());
-    ptz::EncodeOptions opt;
-    std::vector<uint8_t> one, two;
-    ptz::EncodeStats s1, s2;
-    REQUIRE(ptz::encode(xyz.data(), xyz.size() / 3, opt, one, &s1).ok());
-    opt.effort = 2;
-    REQUIRE(ptz::encode(xyz.data(), xyz.size() / 3, opt, two, &s2).ok());
+    const auto [one, two, s1, s2] = encode_at_both_efforts(e.points);
     INFO("effort 1 " << one.size() << " B, effort 2 " << two.size() << " B");
     CHECK(s1.trees == (std::array<uint32_t, ptz::kTreeCosts>{1, 0, 0, 0, 0}));  // effort 1: the paper's tree only
     CHECK(s2.trees[0] + s2.trees[1] + s2.trees[2] + s2.trees[3] + s2.trees[4] == 1);
@@ -197,13 +206,7 @@ TEST_CASE("effort 2: tries every neighbour graph size and keeps one, effort 1 th
   for (const Expect& e : {Expect{"depth image", depth_image(160, 120)}, Expect{"curved sheet", wavy_grid(160, 140)},
                           Expect{"sphere and plane", concat(random_sphere(1500), plane_grid(25, 25))}}) {
     INFO(e.name);
-    std::vector<double> xyz(e.points.begin(), e.points.end());
-    ptz::EncodeOptions opt;
-    std::vector<uint8_t> one, two;
-    ptz::EncodeStats s1, s2;
-    REQUIRE(ptz::encode(xyz.data(), xyz.size() / 3, opt, one, &s1).ok());
-    opt.effort = 2;
-    REQUIRE(ptz::encode(xyz.data(), xyz.size() / 3, opt, two, &s2).ok());
+    const auto [one, two, s1, s2] = encode_at_both_efforts(e.points);
     CHECK(s1.graphs == (std::array<uint32_t, ptz::kGraphSizes>{1, 0, 0, 0}));
     uint32_t kept = 0;
     for (uint32_t c : s2.graphs) kept += c;

@@ -6,6 +6,7 @@
 #include <memory>
 #include <mutex>
 #include <numeric>
+#include <utility>
 
 #include <nanoflann.hpp>
 
@@ -432,6 +433,18 @@ class CellSearch {
 
   enum class Outcome { found, beyond };  // beyond: the block may miss one of the nearest
 
+  // nearest() with a list of fixed length, which keeps the list in registers, for
+  // each graph size the encoder builds (kGraphNeighbours[I] + 1 each), and with the
+  // general loop for any other k.
+  template <class Cells, size_t... I>
+  void nearest_any(std::index_sequence<I...>, size_t want, const Cells* cells, size_t count, size_t near,
+                   int32_t px, int32_t py, int32_t pz, uint64_t* top, bool seeded) const {
+    constexpr size_t kFixed[] = {size_t(kGraphNeighbours[I]) + 1 ...};
+    const bool fixed = ((want == kFixed[I] && (nearest<kFixed[I]>(cells, count, near, px, py, pz, top, seeded), true)) ||
+                        ...);
+    if (!fixed) nearest<0>(cells, count, near, px, py, pz, top, seeded);
+  }
+
   // The k + 1 nearest in the given cells (BlockCell) or runs of cells (Range)
   // `reach` around point s.
   // `seeded`: `top` holds the list of the block one smaller, and `cells` are the rest.
@@ -440,15 +453,7 @@ class CellSearch {
                  size_t& got, bool seeded = false) const {
     const int32_t px = g_.x[s], py = g_.y[s], pz = g_.z[s];
     const size_t want = size_t(k_) + 1;  // one more than kept: all of the k nearest are then provably in the block
-    // A fixed list length keeps the list in registers: one for each graph size the
-    // encoder builds (kGraphNeighbours, checked below), any other k by the general loop.
-    switch (want) {
-      case 5: nearest<5>(cells, count, near, px, py, pz, top, seeded); break;
-      case 6: nearest<6>(cells, count, near, px, py, pz, top, seeded); break;
-      case 7: nearest<7>(cells, count, near, px, py, pz, top, seeded); break;
-      case 9: nearest<9>(cells, count, near, px, py, pz, top, seeded); break;
-      default: nearest<0>(cells, count, near, px, py, pz, top, seeded);
-    }
+    nearest_any(std::make_index_sequence<kGraphSizes>{}, want, cells, count, near, px, py, pz, top, seeded);
     got = 0;
     while (got < want && top[got] != UINT64_MAX) ++got;
     const size_t others = pts_.size() - 1;
@@ -493,14 +498,6 @@ class CellSearch {
   KdSearch kd_;
   CellGrid g_;
 };
-
-// Every graph size the encoder builds has its fixed-length list in CellSearch::search.
-constexpr bool fixed_lists_cover_graph_sizes() {
-  for (int k : kGraphNeighbours)
-    if (k + 1 != 5 && k + 1 != 6 && k + 1 != 7 && k + 1 != 9) return false;
-  return true;
-}
-static_assert(fixed_lists_cover_graph_sizes(), "add a case to CellSearch::search for the new graph size");
 
 NearestNeighbours nearest_neighbours(const std::vector<Vec3i>& pts, const std::vector<uint32_t>& rank, int k,
                                      int threads) {

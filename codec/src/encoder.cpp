@@ -475,6 +475,8 @@ class TreeSearch {
       Graph graph = build(g);
       try_tree(graph, 0, true);
     }
+    // The kept graph is built again rather than kept alive beside the others: one
+    // graph in memory at a time (see try_tree), for one more search.
     Graph graph = build(out_.graph);
     for (size_t t = 1; t < costs_.size(); ++t) try_tree(graph, t, t + 1 == costs_.size());
   }
