@@ -20,13 +20,16 @@ namespace ptz::cli {
 namespace {
 // The temporary files of write_file_atomic, for the signal handler: fixed slots of
 // fixed size, since a handler may not allocate.  A slot is claimed with an atomic
-// flag; jobs of a batch write at most one file each at a time.
+// flag; jobs of a batch write at most one file each at a time.  Every member has an
+// initialiser, so the table is constant-initialised (zeroed .bss, untouched until a
+// slot is used); without the name's, it was filled in at start-up, one page fault
+// for each of its 64 pages (4 KiB apart) before main.
 constexpr int kTempSlots = 64;
 constexpr size_t kTempName = PATH_MAX + 16;
 struct TempSlot {
   std::atomic<bool> used{false};
   std::atomic<bool> live{false};
-  char name[kTempName];
+  char name[kTempName] = {};
 };
 TempSlot g_temps[kTempSlots];
 
