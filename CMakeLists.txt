@@ -10,6 +10,14 @@ endif()
 
 option(PTZ_BUILD_TESTS "Build the Catch2 tests" ON)
 option(PTZ_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(PTZ_WERROR "Treat compiler warnings as errors (CI builds with it)" OFF)
+
+# Every target of the project compiles with these; CI adds -Werror so that a new
+# warning fails the build instead of scrolling past.
+set(PTZ_WARNINGS -Wall -Wextra -Wshadow)
+if(PTZ_WERROR)
+  list(APPEND PTZ_WARNINGS -Werror)
+endif()
 
 # Encoder and decoder must compute bit-identical predictions on every platform:
 # no fused multiply-add contraction and no fast-math, natively and in WebAssembly.

@@ -20,7 +20,7 @@ set(PTZ_ENCODE_SOURCES
 
 add_library(ptz_decode STATIC ${PTZ_DECODE_SOURCES})
 target_include_directories(ptz_decode PUBLIC include PRIVATE src)
-target_compile_options(ptz_decode PRIVATE ${PTZ_DETERMINISTIC_FLAGS} -Wall -Wextra)
+target_compile_options(ptz_decode PRIVATE ${PTZ_DETERMINISTIC_FLAGS} ${PTZ_WARNINGS})
 if(NOT EMSCRIPTEN)
   # Natively, the chunks of a file may decode on threads (DecodeLimits::threads).
   find_package(Threads REQUIRED)
@@ -31,6 +31,6 @@ if(NOT EMSCRIPTEN)
   find_path(NANOFLANN_INCLUDE_DIR nanoflann.hpp REQUIRED)
   add_library(ptz_encode STATIC ${PTZ_ENCODE_SOURCES})
   target_include_directories(ptz_encode PUBLIC include PRIVATE src ${NANOFLANN_INCLUDE_DIR})
-  target_compile_options(ptz_encode PRIVATE ${PTZ_DETERMINISTIC_FLAGS} -Wall -Wextra)
+  target_compile_options(ptz_encode PRIVATE ${PTZ_DETERMINISTIC_FLAGS} ${PTZ_WARNINGS})
   target_link_libraries(ptz_encode PUBLIC ptz_decode)
 endif()

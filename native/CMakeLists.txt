@@ -3,11 +3,17 @@ find_path(LZF_INCLUDE_DIR lzf.h PATH_SUFFIXES liblzf REQUIRED)
 find_library(LZF_LIBRARY lzf REQUIRED)
 
 # Readers and writers for the formats scans come in (PLY, PCD, XYZ/PTS, OBJ, OFF).
-file(GLOB PTZ_IO_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/io/*.cpp)
+set(PTZ_IO_SOURCES
+  io/io.cpp
+  io/parse_util.cpp
+  io/pcd.cpp
+  io/ply.cpp
+  io/text_formats.cpp
+)
 add_library(ptz_io STATIC ${PTZ_IO_SOURCES})
 target_include_directories(ptz_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} PRIVATE ${LZF_INCLUDE_DIR})
 target_link_libraries(ptz_io PUBLIC ${LZF_LIBRARY})
-target_compile_options(ptz_io PRIVATE -Wall -Wextra)
+target_compile_options(ptz_io PRIVATE ${PTZ_WARNINGS})
 
 add_executable(ptz main.cpp files.cpp cmd_encode.cpp cmd_decode.cpp cmd_info.cpp cmd_bench.cpp)
 # The tool's operator new, which maps large blocks in huge pages (see the file);
@@ -19,5 +25,5 @@ target_link_libraries(ptz PRIVATE ptz_encode ptz_io)
 find_package(Threads REQUIRED)
 target_link_libraries(ptz PRIVATE Threads::Threads)
 target_link_libraries(ptz PRIVATE CLI11::CLI11)
-target_compile_options(ptz PRIVATE -Wall -Wextra)
+target_compile_options(ptz PRIVATE ${PTZ_WARNINGS})
 set_target_properties(ptz PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

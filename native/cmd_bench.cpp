@@ -4,8 +4,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <cstdlib>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <map>
 #include <sstream>
@@ -38,14 +38,19 @@ PaperTable read_paper(const std::string& path) {
     std::vector<std::string> cells;
     std::stringstream ss(line);
     for (std::string c; std::getline(ss, c, '\t');) cells.push_back(c);
-    if (cols.empty()) { cols = cells; continue; }
+    if (cols.empty()) {
+      cols = cells;
+      continue;
+    }
     if (cells.empty()) continue;
     for (size_t i = 1; i < cells.size() && i < cols.size(); ++i) t[cells[0]][cols[i]] = cells[i];
   }
   return t;
 }
 
-struct CoderResult { double tree = 0, geometry = 0, duplicates = 0, total = 0, encode_s = 0; };
+struct CoderResult {
+  double tree = 0, geometry = 0, duplicates = 0, total = 0, encode_s = 0;
+};
 
 struct Row {
   std::string name;
@@ -57,10 +62,16 @@ struct Row {
 
 // kOk, or the exit code of the failure with its line in `err`.
 int measure(const std::string& path, const BenchArgs& a, Row& row, std::string& err) {
-  if (std::string why = unreadable(path); !why.empty()) { err = why; return kIoError; }
+  if (std::string why = unreadable(path); !why.empty()) {
+    err = why;
+    return kIoError;
+  }
   io::PointSet pts;
   if (!io::read_points(path, pts, err)) return kBadInput;
-  if (pts.size() == 0) { err = path + ": no points"; return kBadInput; }
+  if (pts.size() == 0) {
+    err = path + ": no points";
+    return kBadInput;
+  }
   row.name = stem(path);
   std::vector<uint8_t> best;
   for (Coder c : {Coder::axial, Coder::radial}) {
@@ -74,7 +85,10 @@ int measure(const std::string& path, const BenchArgs& a, Row& row, std::string& 
       auto t0 = Clock::now();
       Status s = encode(pts.xyz.data(), pts.size(), opt, out, &st);
       times.push_back(seconds_since(t0));
-      if (!s.ok()) { err = path + ": " + s.message; return kBadInput; }
+      if (!s.ok()) {
+        err = path + ": " + s.message;
+        return kBadInput;
+      }
     }
     const double n = double(st.points);
     CoderResult& cr = c == Coder::axial ? row.axial : row.radial;
@@ -101,7 +115,10 @@ int measure(const std::string& path, const BenchArgs& a, Row& row, std::string& 
     auto t0 = Clock::now();
     Status s = decode(best.data(), best.size(), cloud);
     double t = seconds_since(t0);
-    if (!s.ok()) { err = path + ": decode failed: " + s.message; return kBadInput; }
+    if (!s.ok()) {
+      err = path + ": decode failed: " + s.message;
+      return kBadInput;
+    }
     if (r > 0) times.push_back(t);  // the first run warms the caches
   }
   row.decode_mpps = row.points / median(times) / 1e6;
@@ -153,21 +170,26 @@ int run_bench(const BenchArgs& a) {
     rows.push_back(row);
     if (a.say.verbose) std::fprintf(stderr, "measured %s\n", path.c_str());
   }
-  std::printf("Bits per point at %d bits per coordinate (file size x 8 / points); paper = Merry et al. Tables 1-2;\n"
-              "B/L/R/F (%% of the points coded with a predictor) and corr (mean correction length) are those of the\n"
-              "smaller of the two files; geom is the geometry and duplicate streams together, and each total also\n"
-              "counts the file's header and chunk table.\n\n", a.bits);
-  std::printf("| model | points | L | B/L/R/F %% | corr | axial tree+geom=total | radial tree+geom=total | ptz best | paper axial | paper radial | paper L | paper tree/geom | encode Mpt/s | decode Mpt/s |\n");
+  std::printf(
+      "Bits per point at %d bits per coordinate (file size x 8 / points); paper = Merry et al. Tables 1-2;\n"
+      "B/L/R/F (%% of the points coded with a predictor) and corr (mean correction length) are those of the\n"
+      "smaller of the two files; geom is the geometry and duplicate streams together, and each total also\n"
+      "counts the file's header and chunk table.\n\n",
+      a.bits);
+  std::printf(
+      "| model | points | L | B/L/R/F %% | corr | axial tree+geom=total | radial tree+geom=total | ptz best | paper "
+      "axial | paper radial | paper L | paper tree/geom | encode Mpt/s | decode Mpt/s |\n");
   std::printf("|---|---:|---:|---|---:|---|---|---:|---:|---:|---:|---|---:|---:|\n");
   for (const Row& r : rows) {
     std::string pt = cell(paper, r.name, "tree_bpp"), pg = cell(paper, r.name, "geom_bpp");
-    std::printf("| %s | %llu | %.1f | %.0f/%.0f/%.0f/%.0f | %.2f | %.2f+%.2f=%.2f | %.2f+%.2f=%.2f | **%.2f** | %s | %s | %s | %s | %.2f | %.1f |\n",
-                r.name.c_str(), (unsigned long long)r.points, r.L, r.predictors[0], r.predictors[1], r.predictors[2],
-                r.predictors[3], r.correction, r.axial.tree, r.axial.geometry + r.axial.duplicates, r.axial.total,
-                r.radial.tree, r.radial.geometry + r.radial.duplicates, r.radial.total,
-                std::min(r.axial.total, r.radial.total), cell(paper, r.name, "axial").c_str(),
-                cell(paper, r.name, "radial").c_str(), cell(paper, r.name, "L").c_str(),
-                pt.empty() ? "" : (pt + "/" + pg).c_str(), r.encode_mpps, r.decode_mpps);
+    std::printf(
+        "| %s | %llu | %.1f | %.0f/%.0f/%.0f/%.0f | %.2f | %.2f+%.2f=%.2f | %.2f+%.2f=%.2f | **%.2f** | %s | %s | %s | "
+        "%s | %.2f | %.1f |\n",
+        r.name.c_str(), (unsigned long long)r.points, r.L, r.predictors[0], r.predictors[1], r.predictors[2],
+        r.predictors[3], r.correction, r.axial.tree, r.axial.geometry + r.axial.duplicates, r.axial.total,
+        r.radial.tree, r.radial.geometry + r.radial.duplicates, r.radial.total, std::min(r.axial.total, r.radial.total),
+        cell(paper, r.name, "axial").c_str(), cell(paper, r.name, "radial").c_str(), cell(paper, r.name, "L").c_str(),
+        pt.empty() ? "" : (pt + "/" + pg).c_str(), r.encode_mpps, r.decode_mpps);
   }
   if (!a.json_output.empty()) {
     Json js;
@@ -184,8 +206,10 @@ int run_bench(const BenchArgs& a) {
       for (const auto* c : {&r.axial, &r.radial}) {
         js.key(c == &r.axial ? "axial" : "radial");
         js.begin_object();
-        js.field("tree_bpp", c->tree); js.field("geometry_bpp", c->geometry);
-        js.field("duplicate_bpp", c->duplicates); js.field("total_bpp", c->total);
+        js.field("tree_bpp", c->tree);
+        js.field("geometry_bpp", c->geometry);
+        js.field("duplicate_bpp", c->duplicates);
+        js.field("total_bpp", c->total);
         js.field("encode_seconds", c->encode_s);
         js.end_object();
       }
@@ -202,7 +226,10 @@ int run_bench(const BenchArgs& a) {
     std::vector<uint8_t> bytes(js.str().begin(), js.str().end());
     bytes.push_back('\n');
     std::string err;
-    if (!write_file_atomic(a.json_output, bytes, err)) { std::fprintf(stderr, "ptz: %s\n", err.c_str()); return kIoError; }
+    if (!write_file_atomic(a.json_output, bytes, err)) {
+      std::fprintf(stderr, "ptz: %s\n", err.c_str());
+      return kIoError;
+    }
   }
   return exit;
 }

@@ -36,7 +36,11 @@ void decode_one(const DecodeArgs& a, Job& job) {
     }
   std::vector<uint8_t> bytes;
   std::string err;
-  if (!read_file(job.input, bytes, err)) { job.exit = kIoError; job.error = err; return; }
+  if (!read_file(job.input, bytes, err)) {
+    job.exit = kIoError;
+    job.error = err;
+    return;
+  }
   // With --runs N the file is decoded N times in this process and the median time
   // reported, so one-off set-up (page faults, the radial shells) does not count.
   Cloud cloud;
@@ -47,7 +51,11 @@ void decode_one(const DecodeArgs& a, Job& job) {
     auto t0 = std::chrono::steady_clock::now();
     Status s = decode(bytes.data(), bytes.size(), cloud, limits);
     times.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
-    if (!s.ok()) { job.exit = kBadInput; job.error = job.input + ": " + s.message; return; }
+    if (!s.ok()) {
+      job.exit = kBadInput;
+      job.error = job.input + ": " + s.message;
+      return;
+    }
   }
   std::sort(times.begin(), times.end());
   const double ms = times[(times.size() - 1) / 2];  // lower middle: from two runs on, not the cold first one
@@ -74,7 +82,11 @@ void decode_one(const DecodeArgs& a, Job& job) {
     for (size_t i = 0; i < cloud.q.size(); ++i)
       for (int b = 0; b < 4; ++b) raw[4 * i + b] = uint8_t(cloud.q[i] >> (8 * b));
   }
-  if (!job.output.empty() && !write_file_atomic(job.output, ply, err)) { job.exit = kIoError; job.error = err; return; }
+  if (!job.output.empty() && !write_file_atomic(job.output, ply, err)) {
+    job.exit = kIoError;
+    job.error = err;
+    return;
+  }
   if (!job.raw_grid.empty() && !write_file_atomic(job.raw_grid, raw, err)) {
     job.exit = kIoError;
     job.error = err + (job.output.empty() || job.output == "-" ? "" : " (" + job.output + " was written)");
@@ -119,11 +131,15 @@ int run_decode(const DecodeArgs& a) {
   if (int bad = check_batch(a.directory, outputs); bad != kOk) return bad;
   // Timings (--runs) are only meaningful one file at a time.
   const unsigned threads = a.runs > 1 ? 1 : batch_threads(a.threads, jobs.size());
-  run_batch(jobs.size(), threads, [&](size_t i) { decode_one(a, jobs[i]); }, [&](size_t i) {
-    const Job& j = jobs[i];
-    if (j.exit != kOk) std::fprintf(stderr, "ptz: %s\n", j.error.c_str());
-    else if (!a.say.quiet && j.output != "-") std::fprintf(stderr, "%s\n", j.line.c_str());
-  });
+  run_batch(
+      jobs.size(), threads, [&](size_t i) { decode_one(a, jobs[i]); },
+      [&](size_t i) {
+        const Job& j = jobs[i];
+        if (j.exit != kOk)
+          std::fprintf(stderr, "ptz: %s\n", j.error.c_str());
+        else if (!a.say.quiet && j.output != "-")
+          std::fprintf(stderr, "%s\n", j.line.c_str());
+      });
   std::vector<int> exits;
   for (const Job& j : jobs) exits.push_back(j.exit);
   return batch_status(exits);

@@ -44,7 +44,11 @@ void encode_one(const EncodeArgs& a, uint64_t memory_limit, int candidate_thread
     job.error = std::move(e);
     return;
   }
-  if (std::string why = unreadable(job.input); !why.empty()) { job.exit = kIoError; job.error = why; return; }
+  if (std::string why = unreadable(job.input); !why.empty()) {
+    job.exit = kIoError;
+    job.error = why;
+    return;
+  }
   show_stage(stages, job, "reading");
   io::PointSet points;
   std::string err;
@@ -55,11 +59,19 @@ void encode_one(const EncodeArgs& a, uint64_t memory_limit, int candidate_thread
   } else {
     ok = io::read_points(job.input, points, err);
   }
-  if (!ok) { job.exit = kBadInput; job.error = err; return; }
+  if (!ok) {
+    job.exit = kBadInput;
+    job.error = err;
+    return;
+  }
   if (points.dropped)
-    job.warning = job.input + ": dropped " + std::to_string(points.dropped) + (points.dropped == 1 ? " point" : " points") +
-                  " with NaN or infinite coordinates";
-  if (points.size() == 0) { job.exit = kBadInput; job.error = job.input + ": no valid points to encode"; return; }
+    job.warning = job.input + ": dropped " + std::to_string(points.dropped) +
+                  (points.dropped == 1 ? " point" : " points") + " with NaN or infinite coordinates";
+  if (points.size() == 0) {
+    job.exit = kBadInput;
+    job.error = job.input + ": no valid points to encode";
+    return;
+  }
   EncodeOptions opt;
   opt.bits = a.bits;
   opt.coder = a.coder;
@@ -70,12 +82,20 @@ void encode_one(const EncodeArgs& a, uint64_t memory_limit, int candidate_thread
   std::vector<uint8_t> out;
   show_stage(stages, job, "encoding");
   Status s = encode(points.xyz.data(), points.size(), opt, out, &job.stats);
-  if (!s.ok()) { job.exit = kBadInput; job.error = job.input + ": " + s.message; return; }
+  if (!s.ok()) {
+    job.exit = kBadInput;
+    job.error = job.input + ": " + s.message;
+    return;
+  }
   Header h;
   read_header(out.data(), out.size(), h);
   job.step = h.step;
   show_stage(stages, job, "writing");
-  if (!write_file_atomic(job.output, out, err)) { job.exit = kIoError; job.error = err; return; }
+  if (!write_file_atomic(job.output, out, err)) {
+    job.exit = kIoError;
+    job.error = err;
+    return;
+  }
   job.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
@@ -84,8 +104,7 @@ std::string summary(const Job& j) {
   const EncodeStats& s = j.stats;
   std::snprintf(buf, sizeof buf, "%s: %llu point%s -> %s, %.2f bpp (%s), step %.6g, %.2f s", j.input.c_str(),
                 (unsigned long long)s.points, s.points == 1 ? "" : "s", human_bytes(s.total_bytes).c_str(),
-                8.0 * s.total_bytes / double(s.points),
-                coder_name(s.coder), j.step, j.seconds);
+                8.0 * s.total_bytes / double(s.points), coder_name(s.coder), j.step, j.seconds);
   return buf;
 }
 
@@ -119,16 +138,17 @@ std::string details(const Job& j) {
   double pp[4];
   predictor_percent(s.predictors, pp);
   char buf[768];
-  std::snprintf(buf, sizeof buf,
-                "  unique %llu, chunks %u, parts %llu, L %.1f, predictors B %.1f%% L %.1f%% R %.1f%% F %.1f%%, correction %.2f,"
-                " tree %.2f + geometry %.2f + duplicates %.2f bpp, axial %s, radial %s, spanning tree %s, graph of %s nearest;"
-                " seconds: quantise %.3f, graph %.3f (neighbours %.3f, rows %.3f, bounds %.3f), forest %.3f, streams %.3f",
-                (unsigned long long)s.unique_points, s.chunks, (unsigned long long)s.parts, s.max_L,
-                pp[0], pp[1], pp[2], pp[3], s.mean_correction, 8.0 * s.tree_bytes / n, 8.0 * s.geometry_bytes / n,
-                8.0 * s.duplicate_bytes / n, s.axial_bytes ? human_bytes(s.axial_bytes).c_str() : "-",
-                s.radial_bytes ? human_bytes(s.radial_bytes).c_str() : "-", trees_kept(s).c_str(), graphs_kept(s).c_str(),
-                s.quantize_seconds, s.graph_seconds,
-                s.neighbours_seconds, s.rows_seconds, s.bounds_seconds, s.forest_seconds, s.streams_seconds);
+  std::snprintf(
+      buf, sizeof buf,
+      "  unique %llu, chunks %u, parts %llu, L %.1f, predictors B %.1f%% L %.1f%% R %.1f%% F %.1f%%, correction %.2f,"
+      " tree %.2f + geometry %.2f + duplicates %.2f bpp, axial %s, radial %s, spanning tree %s, graph of %s nearest;"
+      " seconds: quantise %.3f, graph %.3f (neighbours %.3f, rows %.3f, bounds %.3f), forest %.3f, streams %.3f",
+      (unsigned long long)s.unique_points, s.chunks, (unsigned long long)s.parts, s.max_L, pp[0], pp[1], pp[2], pp[3],
+      s.mean_correction, 8.0 * s.tree_bytes / n, 8.0 * s.geometry_bytes / n, 8.0 * s.duplicate_bytes / n,
+      s.axial_bytes ? human_bytes(s.axial_bytes).c_str() : "-",
+      s.radial_bytes ? human_bytes(s.radial_bytes).c_str() : "-", trees_kept(s).c_str(), graphs_kept(s).c_str(),
+      s.quantize_seconds, s.graph_seconds, s.neighbours_seconds, s.rows_seconds, s.bounds_seconds, s.forest_seconds,
+      s.streams_seconds);
   return buf;
 }
 
@@ -195,8 +215,7 @@ int run_encode(const EncodeArgs& a) {
   // Jobs running side by side share 80% of the machine's memory; a cloud that
   // cannot fit fails up front with a clear message instead of thrashing.
   // Cores left over by the file-level jobs go to each file's candidate encodings.
-  const int candidate_threads =
-      int(std::max(1u, std::max(1u, std::thread::hardware_concurrency()) / threads));
+  const int candidate_threads = int(std::max(1u, std::max(1u, std::thread::hardware_concurrency()) / threads));
   const uint64_t physical = uint64_t(sysconf(_SC_PHYS_PAGES)) * uint64_t(sysconf(_SC_PAGESIZE));
   const uint64_t memory_per_job = a.max_memory_mib ? a.max_memory_mib << 20 : physical / 10 * 8 / threads;
   const bool terminal = !a.say.quiet && !a.say.json && isatty(STDERR_FILENO);
@@ -209,15 +228,17 @@ int run_encode(const EncodeArgs& a) {
     const Job& j = jobs[i];
     if (progress || stages) std::fprintf(stderr, "\r\033[K");
     if (!j.warning.empty() && !a.say.quiet) std::fprintf(stderr, "ptz: warning: %s\n", j.warning.c_str());
-    if (j.exit != kOk) std::fprintf(stderr, "ptz: %s\n", j.error.c_str());
+    if (j.exit != kOk)
+      std::fprintf(stderr, "ptz: %s\n", j.error.c_str());
     else if (!a.say.quiet && !a.say.json) {
       std::fprintf(stderr, "%s\n", summary(j).c_str());
       if (a.say.verbose) std::fprintf(stderr, "%s\n", details(j).c_str());
     }
     if (progress && finished < jobs.size()) std::fprintf(stderr, "[%zu/%zu] encoding...", finished, jobs.size());
   };
-  run_batch(jobs.size(), threads, [&](size_t i) { encode_one(a, memory_per_job, candidate_threads, stages, jobs[i]); },
-            report);
+  run_batch(
+      jobs.size(), threads, [&](size_t i) { encode_one(a, memory_per_job, candidate_threads, stages, jobs[i]); },
+      report);
 
   if (a.say.json) {
     Json js;

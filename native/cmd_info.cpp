@@ -21,11 +21,17 @@ int describe(const std::string& path, Info& info, std::string& err) {
   if (!read_file(path, bytes, err)) return kIoError;
   Cloud cloud;
   Status s = decode(bytes.data(), bytes.size(), cloud, {}, &info.ds);
-  if (!s.ok()) { err = path + ": " + s.message; return kBadInput; }
+  if (!s.ok()) {
+    err = path + ": " + s.message;
+    return kBadInput;
+  }
   info.h = cloud.header;
   uint32_t qlo[3] = {UINT32_MAX, UINT32_MAX, UINT32_MAX}, qhi[3] = {0, 0, 0};
   for (size_t i = 0; i < cloud.q.size(); i += 3)
-    for (int a = 0; a < 3; ++a) { qlo[a] = std::min(qlo[a], cloud.q[i + a]); qhi[a] = std::max(qhi[a], cloud.q[i + a]); }
+    for (int a = 0; a < 3; ++a) {
+      qlo[a] = std::min(qlo[a], cloud.q[i + a]);
+      qhi[a] = std::max(qhi[a], cloud.q[i + a]);
+    }
   for (int a = 0; a < 3; ++a) {
     info.lo[a] = info.h.origin[a] + qlo[a] * info.h.step;
     info.hi[a] = info.h.origin[a] + qhi[a] * info.h.step;
@@ -46,15 +52,13 @@ void print_text(const std::string& path, const Info& i) {
               h.chunks == 1 ? "" : "s");
   std::printf("  grid         %d bits, step %.9g, origin (%.9g, %.9g, %.9g)\n", h.bits, h.step, h.origin[0],
               h.origin[1], h.origin[2]);
-  std::printf("  bounding box (%.9g, %.9g, %.9g) - (%.9g, %.9g, %.9g)\n", i.lo[0], i.lo[1], i.lo[2], i.hi[0],
-              i.hi[1], i.hi[2]);
+  std::printf("  bounding box (%.9g, %.9g, %.9g) - (%.9g, %.9g, %.9g)\n", i.lo[0], i.lo[1], i.lo[2], i.hi[0], i.hi[1],
+              i.hi[2]);
   std::printf("  bytes        %zu\n", h.file_bytes);
   std::printf("  bits/point   %.3f total = tree %.3f + geometry %.3f + duplicates %.3f + header %.3f\n",
-              8.0 * h.file_bytes / n, 8.0 * h.tree_bytes / n, 8.0 * h.geometry_bytes / n,
-              8.0 * h.duplicate_bytes / n,
+              8.0 * h.file_bytes / n, 8.0 * h.tree_bytes / n, 8.0 * h.geometry_bytes / n, 8.0 * h.duplicate_bytes / n,
               8.0 * (h.file_bytes - h.tree_bytes - h.geometry_bytes - h.duplicate_bytes) / n);
-  std::printf("  predictors   base %.1f%%, left %.1f%%, right %.1f%%, forward %.1f%%\n",
-              pp[0], pp[1], pp[2], pp[3]);
+  std::printf("  predictors   base %.1f%%, left %.1f%%, right %.1f%%, forward %.1f%%\n", pp[0], pp[1], pp[2], pp[3]);
   std::printf("  L            %.2f grid steps (largest per-tree bound)\n", double(h.max_L));
 }
 
@@ -113,10 +117,15 @@ int run_info(const InfoArgs& a) {
       }
       continue;
     }
-    if (a.say.json) print_json(js, path, info);
-    else if (!a.say.quiet) print_text(path, info);
+    if (a.say.json)
+      print_json(js, path, info);
+    else if (!a.say.quiet)
+      print_text(path, info);
   }
-  if (a.say.json) { js.end_array(); std::printf("%s\n", js.str().c_str()); }
+  if (a.say.json) {
+    js.end_array();
+    std::printf("%s\n", js.str().c_str());
+  }
   return exit;
 }
 

@@ -9,7 +9,9 @@
 
 namespace ptz::cli {
 
-struct Verbosity { bool quiet = false, verbose = false, json = false; };
+struct Verbosity {
+  bool quiet = false, verbose = false, json = false;
+};
 
 // Each predictor's share of the points coded with one (every unique point but the
 // roots), from the B, L, R, F counts of EncodeStats or DecodeStats: percentages
@@ -26,8 +28,8 @@ struct EncodeArgs {
   int bits = 12;
   Coder coder = Coder::automatic;
   int effort = 1;
-  uint64_t chunk_points = 0;  // 0: the library's default (kDefaultChunkPoints)
-  int threads = 0;  // 0: one per core
+  uint64_t chunk_points = 0;    // 0: the library's default (kDefaultChunkPoints)
+  int threads = 0;              // 0: one per core
   uint64_t max_memory_mib = 0;  // 0: 80% of the machine's memory, shared by the jobs
   bool force = false;
   Verbosity say;

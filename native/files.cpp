@@ -1,17 +1,17 @@
 #include "files.h"
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
 #include <algorithm>
 #include <atomic>
 #include <cerrno>
 #include <climits>
 #include <csignal>
-#include <cstdlib>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <thread>
-#include <fcntl.h>
-#include <sys/stat.h>
-#include <unistd.h>
 
 #include "batch.h"
 
@@ -88,15 +88,24 @@ std::string canonical_output(const std::string& path) {
 
 bool read_file(const std::string& path, std::vector<uint8_t>& out, std::string& error) {
   out.clear();
-  if (path != "-" && is_directory(path)) { error = path + ": is a directory"; return false; }
+  if (path != "-" && is_directory(path)) {
+    error = path + ": is a directory";
+    return false;
+  }
   FILE* f = path == "-" ? stdin : std::fopen(path.c_str(), "rb");
-  if (!f) { error = path + ": " + std::strerror(errno); return false; }
+  if (!f) {
+    error = path + ": " + std::strerror(errno);
+    return false;
+  }
   uint8_t buf[1 << 16];
   size_t n;
   while ((n = std::fread(buf, 1, sizeof buf, f)) > 0) out.insert(out.end(), buf, buf + n);
   bool bad = std::ferror(f);
   if (f != stdin) std::fclose(f);
-  if (bad) { error = path + ": read error"; return false; }
+  if (bad) {
+    error = path + ": read error";
+    return false;
+  }
   return true;
 }
 
@@ -127,9 +136,13 @@ bool refuse_binary_on_terminal() {
 
 bool write_file_atomic(const std::string& path, const std::vector<uint8_t>& data, std::string& error) {
   if (path == "-") {
-    if (isatty(STDOUT_FILENO)) { error = kBinaryToTerminal; return false; }
+    if (isatty(STDOUT_FILENO)) {
+      error = kBinaryToTerminal;
+      return false;
+    }
     if (std::fwrite(data.data(), 1, data.size(), stdout) != data.size() || std::fflush(stdout) != 0) {
-      error = "write error on standard output"; return false;
+      error = "write error on standard output";
+      return false;
     }
     return true;
   }
@@ -143,12 +156,18 @@ bool write_file_atomic(const std::string& path, const std::vector<uint8_t>& data
   std::vector<char> name(tmp.begin(), tmp.end());
   name.push_back('\0');
   int fd = mkstemp(name.data());
-  if (fd < 0) { error = path + ": cannot create: " + std::strerror(errno); return false; }
+  if (fd < 0) {
+    error = path + ": cannot create: " + std::strerror(errno);
+    return false;
+  }
   const int slot = claim_temp(name.data());
   size_t done = 0;
   while (done < data.size()) {
     ssize_t w = ::write(fd, data.data() + done, data.size() - done);
-    if (w < 0) { if (errno == EINTR) continue; break; }
+    if (w < 0) {
+      if (errno == EINTR) continue;
+      break;
+    }
     done += size_t(w);
   }
   bool ok = done == data.size() && ::fsync(fd) == 0;
@@ -169,8 +188,14 @@ bool write_file_atomic(const std::string& path, const std::vector<uint8_t>& data
   return true;
 }
 
-bool file_exists(const std::string& path) { struct stat s; return ::stat(path.c_str(), &s) == 0; }
-bool is_directory(const std::string& path) { struct stat s; return ::stat(path.c_str(), &s) == 0 && S_ISDIR(s.st_mode); }
+bool file_exists(const std::string& path) {
+  struct stat s;
+  return ::stat(path.c_str(), &s) == 0;
+}
+bool is_directory(const std::string& path) {
+  struct stat s;
+  return ::stat(path.c_str(), &s) == 0 && S_ISDIR(s.st_mode);
+}
 
 std::string base_name(const std::string& path) {
   size_t slash = path.find_last_of('/');
@@ -192,9 +217,12 @@ std::string replace_extension(const std::string& path, const std::string& ext) {
 
 std::string human_bytes(uint64_t b) {
   char buf[32];
-  if (b < 1024) std::snprintf(buf, sizeof buf, "%llu B", (unsigned long long)b);
-  else if (b < (1u << 20)) std::snprintf(buf, sizeof buf, "%.1f KB", b / 1024.0);
-  else std::snprintf(buf, sizeof buf, "%.2f MB", b / 1048576.0);
+  if (b < 1024)
+    std::snprintf(buf, sizeof buf, "%llu B", (unsigned long long)b);
+  else if (b < (1u << 20))
+    std::snprintf(buf, sizeof buf, "%.1f KB", b / 1024.0);
+  else
+    std::snprintf(buf, sizeof buf, "%.2f MB", b / 1048576.0);
   return buf;
 }
 
@@ -206,7 +234,8 @@ std::string shared_output(const std::vector<std::string>& outputs) {
   for (const std::string& o : outputs)
     if (!o.empty() && o != "-") sorted.push_back({canonical_output(o), o});
   std::sort(sorted.begin(), sorted.end());
-  auto same = std::adjacent_find(sorted.begin(), sorted.end(), [](const auto& a, const auto& b) { return a.first == b.first; });
+  auto same =
+      std::adjacent_find(sorted.begin(), sorted.end(), [](const auto& a, const auto& b) { return a.first == b.first; });
   return same == sorted.end() ? std::string() : same->second;
 }
 }  // namespace
@@ -232,7 +261,10 @@ unsigned batch_threads(int requested, size_t files) {
 int batch_status(const std::vector<int>& exits) {
   int exit = kOk;
   size_t failed = 0;
-  for (int e : exits) { exit = std::max(exit, e); failed += e != kOk; }
+  for (int e : exits) {
+    exit = std::max(exit, e);
+    failed += e != kOk;
+  }
   if (failed && exits.size() > 1) std::fprintf(stderr, "ptz: %zu of %zu files failed\n", failed, exits.size());
   return exit;
 }

@@ -39,9 +39,9 @@ void remove_temporaries_on_signals();
 
 bool file_exists(const std::string& path);
 bool is_directory(const std::string& path);
-std::string base_name(const std::string& path);       // "a/b/bunny.obj" -> "bunny.obj"
-std::string stem(const std::string& path);            // "a/b/bunny.obj" -> "bunny"
+std::string base_name(const std::string& path);  // "a/b/bunny.obj" -> "bunny.obj"
+std::string stem(const std::string& path);       // "a/b/bunny.obj" -> "bunny"
 std::string replace_extension(const std::string& path, const std::string& ext);
-std::string human_bytes(uint64_t bytes);              // "52.1 KB"
+std::string human_bytes(uint64_t bytes);  // "52.1 KB"
 
 }  // namespace ptz::cli

@@ -35,7 +35,7 @@ namespace {
 
 constexpr std::size_t kHugePage = std::size_t(2) << 20;
 constexpr std::size_t kMapFrom = std::size_t(1) << 20;
-constexpr std::size_t kHeader = 16;  // keeps the 16-byte alignment operator new promises
+constexpr std::size_t kHeader = 16;                    // keeps the 16-byte alignment operator new promises
 constexpr std::uint64_t kMapped = 0x70747a6d61707065;  // "ptzmappe"; anything else is malloc's
 
 struct Header {
@@ -116,8 +116,10 @@ void* allocate(std::size_t n) {
 void release(void* p) noexcept {
   if (!p) return;
   Header* h = reinterpret_cast<Header*>(static_cast<char*>(p) - kHeader);
-  if (h->kind == kMapped) munmap(h, h->mapped_bytes);
-  else std::free(h);
+  if (h->kind == kMapped)
+    munmap(h, h->mapped_bytes);
+  else
+    std::free(h);
 }
 
 }  // namespace

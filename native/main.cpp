@@ -41,7 +41,9 @@ int main(int argc, char** argv) {
         for (char& ch : name) ch = char(std::tolower(static_cast<unsigned char>(ch)));
         enc.coder = coders.at(name);
       });
-  e->add_option("--effort", enc.effort, "1: one spanning tree on the 6 nearest (default); 2: four neighbour graphs and five tree costs, smallest kept (about 6x slower)")
+  e->add_option("--effort", enc.effort,
+                "1: one spanning tree on the 6 nearest (default); 2: four neighbour graphs and five tree costs, "
+                "smallest kept (about 6x slower)")
       ->check(CLI::Range(1, 2));
   e->add_option("--chunk-points", enc.chunk_points,
                 "Most unique points per chunk; a larger cloud is cut into independent chunks, encoded in parallel "
@@ -51,7 +53,8 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0, 256));
   e->add_option("--max-memory", enc.max_memory_mib,
                 "Refuse inputs whose encoding would need more MiB than this (0 or unset: 80% of RAM / jobs)")
-      ->check(CLI::NonNegativeNumber & CLI::Range(uint64_t(0), uint64_t(1) << 30));  // 1 PiB; MiB << 20 stays in 64 bits
+      ->check(CLI::NonNegativeNumber &
+              CLI::Range(uint64_t(0), uint64_t(1) << 30));  // 1 PiB; MiB << 20 stays in 64 bits
   e->add_flag("-f,--force", enc.force, "Overwrite existing outputs");
   add_verbosity(e, enc.say);
 
@@ -97,9 +100,7 @@ int main(int argc, char** argv) {
   }
   try {
     app.parse(argc, argv);
-  } catch (const CLI::ParseError& err) {
-    return app.exit(err) == 0 ? kOk : kUsage;
-  }
+  } catch (const CLI::ParseError& err) { return app.exit(err) == 0 ? kOk : kUsage; }
   if (e->parsed()) return run_encode(enc);
   if (d->parsed()) return run_decode(dec);
   if (i->parsed()) return run_info(inf);

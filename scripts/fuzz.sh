@@ -42,8 +42,11 @@ command -v "$cxx" >/dev/null || die "$cxx not found (apt-get install clang libcl
 # The decoder sources are PTZ_DECODE_SOURCES of codec/CMakeLists.txt.
 decode_sources=$(sed -n '/set(PTZ_DECODE_SOURCES/,/)/p' codec/CMakeLists.txt | grep -o 'src/[a-z_]*\.cpp' | sed 's|^|codec/|')
 [ -n "$decode_sources" ] || die "cannot read PTZ_DECODE_SOURCES from codec/CMakeLists.txt"
-all_codec_sources=$(ls codec/src/*.cpp)
-io_sources=$(ls native/io/*.cpp)
+# cmake_list FILE VAR: the sources that `set(VAR ...)` of a CMakeLists.txt lists.
+cmake_list() { sed -n "/set($2/,/)/p" "$1" | grep -o '[a-z_/]*\.cpp' | sed "s|^|${1%/CMakeLists.txt}/|"; }
+all_codec_sources="$decode_sources $(cmake_list codec/CMakeLists.txt PTZ_ENCODE_SOURCES)"
+io_sources=$(cmake_list native/CMakeLists.txt PTZ_IO_SOURCES)
+[ -n "$io_sources" ] || die "cannot read PTZ_IO_SOURCES from native/CMakeLists.txt"
 
 # True when $1 is missing or older than any of the other arguments (files).
 stale() {

@@ -8,6 +8,7 @@ packages=(
   build-essential cmake pkg-config        # native build
   libnanoflann-dev libcli11-dev liblzf-dev catch2   # codec, CLI, PCD, tests
   clang libclang-rt-14-dev                # fuzzing and sanitizers
+  clang-format                            # style check (scripts/lint.sh)
   emscripten                              # WebAssembly decoder
   chromium                                # browser end-to-end tests
   draco libcgal-demo                      # Draco side-by-side, demo scans

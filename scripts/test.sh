@@ -1,14 +1,18 @@
 #!/usr/bin/env bash
 # The whole test suite, from a fresh machine: installs what it needs, builds the
 # native tool, the tests and the WebAssembly decoder, then runs
-#   1. the Catch2 tests under ctest (codec stages, round trips, hostile input, readers),
+#   0. style: clang-format and JavaScript syntax (scripts/lint.sh),
+#   1. the Catch2 tests, built with warnings as errors under ctest (codec stages, round trips, hostile input, readers),
 #   2. the same Catch2 suite built with ASan + UBSan,
 #   3. a bounded libFuzzer run on the decoder (FUZZ_SECONDS, default 60) and its regressions,
 #   4. the Node and headless-Chromium tests.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
-cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DPTZ_BUILD_TESTS=ON >/dev/null
+echo "== style (clang-format, JavaScript syntax)"
+bash scripts/lint.sh
+# Warnings are errors here, so that a new one fails CI instead of scrolling past.
+cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DPTZ_BUILD_TESTS=ON -DPTZ_WERROR=ON >/dev/null
 cmake --build build -j"$(nproc)"
 
 echo "== native tests (ctest)"

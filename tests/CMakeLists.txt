@@ -1,5 +1,18 @@
 include(Catch)
-file(GLOB PTZ_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+set(PTZ_TEST_SOURCES
+  ${CMAKE_CURRENT_SOURCE_DIR}/test_api_limits.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/test_chunks.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/test_cli.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/test_corrections.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/test_edge_graph.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/test_hostile.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/test_huge_pages.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/test_io.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/test_predictors_normals.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/test_range_coder.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/test_roundtrip.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/test_spanning_tree.cpp
+)
 # The tool's allocator runs under every test, except with the sanitizers, whose
 # runtimes replace operator new themselves; nor can the tests that cap the address
 # space (test_api_limits.cpp) run under them, whose shadow memory takes terabytes.
@@ -24,5 +37,6 @@ target_compile_definitions(ptz_tests PRIVATE
   PTZ_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
   PTZ_CLI="$<TARGET_FILE:ptz>"
   PTZ_FUZZ_REGRESSIONS="${CMAKE_CURRENT_SOURCE_DIR}/fuzz/regressions")
+target_compile_options(ptz_tests PRIVATE ${PTZ_WARNINGS})
 add_dependencies(ptz_tests ptz)
 catch_discover_tests(ptz_tests WORKING_DIRECTORY ${CMAKE_BINARY_DIR})

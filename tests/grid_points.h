@@ -16,7 +16,8 @@ namespace ptz_test {
 inline std::vector<ptz::Vec3i> grid_sheet(int nx, int ny) {
   std::vector<ptz::Vec3i> p;
   for (int i = 0; i < nx; ++i)
-    for (int j = 0; j < ny; ++j) p.push_back({3 * i + 5, 3 * j + 5, int(40 + 20 * std::sin(i * 0.05) * std::cos(j * 0.07))});
+    for (int j = 0; j < ny; ++j)
+      p.push_back({3 * i + 5, 3 * j + 5, int(40 + 20 * std::sin(i * 0.05) * std::cos(j * 0.07))});
   return p;
 }
 

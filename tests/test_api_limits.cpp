@@ -97,7 +97,10 @@ TEST_CASE("api: threads that cannot start leave the work to one thread, with the
     many.threads = 64;
     std::vector<uint8_t> out;
     const ptz::Status s = ptz::encode(xyz.data(), xyz.size() / 3, many, out);
-    if (!s.ok()) { std::fprintf(stderr, "encode: %s\n", s.message.c_str()); return 1; }
+    if (!s.ok()) {
+      std::fprintf(stderr, "encode: %s\n", s.message.c_str());
+      return 1;
+    }
     return out == expected ? 0 : 2;
   });
   CHECK(encoded == 0);
@@ -106,7 +109,10 @@ TEST_CASE("api: threads that cannot start leave the work to one thread, with the
     limits.threads = 64;
     ptz::Cloud c;
     const ptz::Status s = ptz::decode(expected.data(), expected.size(), c, limits);
-    if (!s.ok()) { std::fprintf(stderr, "decode: %s\n", s.message.c_str()); return 1; }
+    if (!s.ok()) {
+      std::fprintf(stderr, "decode: %s\n", s.message.c_str());
+      return 1;
+    }
     return c.q == reference.q ? 0 : 2;
   });
   CHECK(decoded == 0);

@@ -18,8 +18,8 @@ struct Encoded {
   ptz::EncodeStats stats;
 };
 
-Encoded encode_chunked(const Points& p, uint64_t chunk_points, ptz::Coder coder = ptz::Coder::automatic,
-                       int effort = 1, int threads = 1) {
+Encoded encode_chunked(const Points& p, uint64_t chunk_points, ptz::Coder coder = ptz::Coder::automatic, int effort = 1,
+                       int threads = 1) {
   ptz::EncodeOptions o;
   o.coder = coder;
   o.chunk_points = chunk_points;
@@ -138,7 +138,8 @@ TEST_CASE("chunks: a cut never splits one coordinate, so slabs may be fewer than
 }
 
 TEST_CASE("chunks: decode_chunks gives a range of chunks, and a partition's ranges in order are decode()", "[chunks]") {
-  const Points p = concat(wavy_grid(120, 100), plane_grid(20, 20, 0.01));  // a sheet and a plane across it: 12,400 points
+  const Points p =
+      concat(wavy_grid(120, 100), plane_grid(20, 20, 0.01));  // a sheet and a plane across it: 12,400 points
   const Encoded e = encode_chunked(p, 2000, ptz::Coder::radial);
   ptz::Header h;
   REQUIRE(ptz::read_header(e.file.data(), e.file.size(), h).ok());

@@ -9,18 +9,21 @@
 
 #include <algorithm>
 #include <array>
-#include <cstdlib>
-#include <cstring>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <string>
 #include <vector>
 
 namespace {
 
-struct Run { int exit; std::string err; };
+struct Run {
+  int exit;
+  std::string err;
+};
 
 std::string quote(const std::string& s) { return "'" + s + "'"; }
 
@@ -68,7 +71,10 @@ struct TempDir {
   }
 };
 
-bool exists(const std::string& p) { struct stat s; return stat(p.c_str(), &s) == 0; }
+bool exists(const std::string& p) {
+  struct stat s;
+  return stat(p.c_str(), &s) == 0;
+}
 std::string slurp(const std::string& p) {
   std::ifstream f(p, std::ios::binary);
   return std::string((std::istreambuf_iterator<char>(f)), {});
@@ -77,11 +83,16 @@ std::string slurp(const std::string& p) {
 std::string grid_xyz(int n) {
   std::string s;
   for (int i = 0; i < n; ++i)
-    for (int j = 0; j < n; ++j) s += std::to_string(i) + " " + std::to_string(j) + " " + std::to_string((i * j) % 3) + "\n";
+    for (int j = 0; j < n; ++j)
+      s += std::to_string(i) + " " + std::to_string(j) + " " + std::to_string((i * j) % 3) + "\n";
   return s;
 }
 
-int lines(const std::string& s) { int n = 0; for (char c : s) n += c == '\n'; return n; }
+int lines(const std::string& s) {
+  int n = 0;
+  for (char c : s) n += c == '\n';
+  return n;
+}
 
 std::string base_name_of(const std::string& p) { return p.substr(p.find_last_of('/') + 1); }
 
@@ -107,12 +118,13 @@ TEST_CASE("cli: --chunk-points cuts a cloud into chunks that info reports and de
   CHECK(ptz_stdout("info --json " + quote(t.at("c.ptz"))).find("\"chunks\":4") != std::string::npos);
   CHECK(ptz_stdout("info " + quote(t.at("one.ptz"))).find("1 tree, 1 chunk)") != std::string::npos);  // singular
   CHECK(ptz_stdout("info " + quote(t.at("c.ptz"))).find("4 trees, 4 chunks)") != std::string::npos);
-  const std::string json = ptz_stdout("encode --json -f --chunk-points 500 " + quote(in) + " -o " + quote(t.at("c.ptz")));
+  const std::string json =
+      ptz_stdout("encode --json -f --chunk-points 500 " + quote(in) + " -o " + quote(t.at("c.ptz")));
   CHECK(json.find("\"chunks\":4") != std::string::npos);
   CHECK(json.find("\"spanning_tree\":\"paper 4\"") != std::string::npos);  // effort 1: the paper's tree in every chunk
-  CHECK(json.find("\"graph_neighbours\":\"6 4\"") != std::string::npos);  // and its graph of the 6 nearest
-  CHECK(ptz("encode -v -f " + quote(in) + " -o " + quote(t.at("one.ptz"))).err.find("spanning tree paper, graph of 6 nearest;") !=
-        std::string::npos);
+  CHECK(json.find("\"graph_neighbours\":\"6 4\"") != std::string::npos);   // and its graph of the 6 nearest
+  CHECK(ptz("encode -v -f " + quote(in) + " -o " + quote(t.at("one.ptz")))
+            .err.find("spanning tree paper, graph of 6 nearest;") != std::string::npos);
   // The same points either way (as sorted raw grids).
   REQUIRE(ptz("decode -q " + quote(t.at("c.ptz")) + " --raw-grid " + quote(t.at("c.bin"))).exit == 0);
   REQUIRE(ptz("decode -q " + quote(t.at("one.ptz")) + " --raw-grid " + quote(t.at("one.bin"))).exit == 0);
@@ -130,18 +142,42 @@ TEST_CASE("cli: --chunk-points cuts a cloud into chunks that info reports and de
 
 TEST_CASE("cli: bad inputs fail with one line, exit 2, and missing ones exit 3", "[cli]") {
   TempDir t;
-  struct Case { const char* name; std::string body; const char* says; };
+  struct Case {
+    const char* name;
+    std::string body;
+    const char* says;
+  };
   const std::vector<Case> cases = {
       {"unknown.bin", std::string("\x01\x02\x03garbage", 10), "unknown format"},
       {"trunc.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\n", ""},
-      {"short.ply", "ply\nformat ascii 1.0\nelement vertex 5\nproperty float x\nproperty float y\nproperty float z\nend_header\n0 0 0\n1 1 1\n", ""},
-      {"shortbin.ply", "ply\nformat binary_little_endian 1.0\nelement vertex 1000\nproperty float x\nproperty float y\nproperty float z\nend_header\n" + std::string(24, '\0'), ""},
-      {"badtype.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty quaternion x\nproperty float y\nproperty float z\nend_header\n0 0 0\n", ""},
+      {"short.ply",
+       "ply\nformat ascii 1.0\nelement vertex 5\nproperty float x\nproperty float y\nproperty float z\nend_header\n0 0 "
+       "0\n1 1 1\n",
+       ""},
+      {"shortbin.ply",
+       "ply\nformat binary_little_endian 1.0\nelement vertex 1000\nproperty float x\nproperty float y\nproperty float "
+       "z\nend_header\n" +
+           std::string(24, '\0'),
+       ""},
+      {"badtype.ply",
+       "ply\nformat ascii 1.0\nelement vertex 1\nproperty quaternion x\nproperty float y\nproperty float "
+       "z\nend_header\n0 0 0\n",
+       ""},
       {"noz.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\nend_header\n0 0\n", ""},
-      {"huge.ply", "ply\nformat binary_little_endian 1.0\nelement vertex 1000000000000\nproperty float x\nproperty float y\nproperty float z\nend_header\n", ""},
+      {"huge.ply",
+       "ply\nformat binary_little_endian 1.0\nelement vertex 1000000000000\nproperty float x\nproperty float "
+       "y\nproperty float z\nend_header\n",
+       ""},
       {"trunc.pcd", "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\n", ""},
-      {"short.pcd", "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 10\nHEIGHT 1\nPOINTS 10\nDATA binary\n" + std::string(12, '\0'), ""},
-      {"badlzf.pcd", "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 10\nHEIGHT 1\nPOINTS 10\nDATA binary_compressed\n" + std::string("\x10\x00\x00\x00\x78\x00\x00\x00", 8) + std::string(16, '\xff'), ""},
+      {"short.pcd",
+       "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 10\nHEIGHT 1\nPOINTS 10\nDATA binary\n" +
+           std::string(12, '\0'),
+       ""},
+      {"badlzf.pcd",
+       "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 10\nHEIGHT 1\nPOINTS 10\nDATA "
+       "binary_compressed\n" +
+           std::string("\x10\x00\x00\x00\x78\x00\x00\x00", 8) + std::string(16, '\xff'),
+       ""},
       {"short.off", "OFF\n10 0 0\n0 0 0\n", ""},
       {"bad.xyz", "1 2 3\n4 five 6\n", ""},
       {"empty.xyz", "", "no valid points"},
@@ -161,13 +197,15 @@ TEST_CASE("cli: bad inputs fail with one line, exit 2, and missing ones exit 3",
   // command alike; one that reads but is not a point file is bad input (2, above).
   for (const char* command : {"encode", "decode", "info", "bench"}) {
     INFO(command);
-    Run missing = ptz(std::string(command) + " " + quote(t.at("missing.ply")) +
-                      (std::string(command) == "encode" || std::string(command) == "decode" ? " -o " + quote(t.at("m.out")) : ""));
+    Run missing = ptz(
+        std::string(command) + " " + quote(t.at("missing.ply")) +
+        (std::string(command) == "encode" || std::string(command) == "decode" ? " -o " + quote(t.at("m.out")) : ""));
     CHECK(missing.exit == 3);
     CHECK(lines(missing.err) == 1);
     CHECK(missing.err.find("No such file") != std::string::npos);
-    Run dir = ptz(std::string(command) + " " + quote(t.path) +
-                  (std::string(command) == "encode" || std::string(command) == "decode" ? " -o " + quote(t.at("d.out")) : ""));
+    Run dir = ptz(
+        std::string(command) + " " + quote(t.path) +
+        (std::string(command) == "encode" || std::string(command) == "decode" ? " -o " + quote(t.at("d.out")) : ""));
     CHECK(dir.exit == 3);
     CHECK(dir.err.find("directory") != std::string::npos);
   }
@@ -178,8 +216,10 @@ TEST_CASE("cli: NaN and infinite points are dropped and counted in a warning", "
   TempDir t;
   Run none = ptz("encode " + quote(t.file("nan.xyz", "nan nan nan\ninf 0 0\n")) + " -o " + quote(t.at("nan.ptz")));
   CHECK(none.exit == 2);
-  CHECK(none.err == "ptz: warning: " + t.at("nan.xyz") + ": dropped 2 points with NaN or infinite coordinates\n"
-                    "ptz: " + t.at("nan.xyz") + ": no valid points to encode\n");
+  CHECK(none.err == "ptz: warning: " + t.at("nan.xyz") +
+                        ": dropped 2 points with NaN or infinite coordinates\n"
+                        "ptz: " +
+                        t.at("nan.xyz") + ": no valid points to encode\n");
   std::string in = t.file("n.xyz", grid_xyz(10) + "nan 1 1\n1 inf 1\n");
   Run r = ptz("encode " + quote(in) + " -o " + quote(t.at("n.ptz")));
   CHECK(r.exit == 0);
@@ -219,7 +259,8 @@ TEST_CASE("cli: bench reports the predictors and correction of the file it keeps
   const std::string best = ptz_stdout("encode --json -q " + quote(in) + " -o " + quote(t.at("w.ptz")));
   const std::string radial = ptz_stdout("encode --json -q --coder radial " + quote(in) + " -o " + quote(t.at("r.ptz")));
   REQUIRE(json_raw(best, "coder") == "\"axial\"");
-  REQUIRE(json_raw(radial, "predictors_percent") != json_raw(best, "predictors_percent"));  // else the test shows nothing
+  REQUIRE(json_raw(radial, "predictors_percent") !=
+          json_raw(best, "predictors_percent"));  // else the test shows nothing
   REQUIRE(ptz("bench --runs 1 --json-out " + quote(t.at("b.json")) + " " + quote(in)).exit == 0);
   const std::string bench = slurp(t.at("b.json"));
   CHECK(json_raw(bench, "predictors_percent") == json_raw(best, "predictors_percent"));
@@ -238,7 +279,8 @@ TEST_CASE("cli: two outputs on standard output, or one file under two names, are
   Run both = ptz("decode " + quote(t.at("s.ptz")) + " -o - --raw-grid -");
   CHECK(both.exit == 1);
   CHECK(both.err.find("standard output") != std::string::npos);
-  Run same = ptz("decode " + quote(t.at("s.ptz")) + " -o " + quote(t.at("g.out")) + " --raw-grid " + quote(t.path + "/./g.out"));
+  Run same = ptz("decode " + quote(t.at("s.ptz")) + " -o " + quote(t.at("g.out")) + " --raw-grid " +
+                 quote(t.path + "/./g.out"));
   CHECK(same.exit == 1);
   CHECK(same.err.find("same file") != std::string::npos);
   CHECK_FALSE(exists(t.at("g.out")));
@@ -246,7 +288,8 @@ TEST_CASE("cli: two outputs on standard output, or one file under two names, are
   Run alias = ptz("encode -f " + quote(t.path + "/./s.xyz") + " " + quote(t.at("s.off")));
   CHECK(alias.exit == 1);
   CHECK(alias.err.find("would both write") != std::string::npos);
-  Run alias2 = ptz("decode -f " + quote(t.at("s.ptz")) + " " + quote(t.path + "/../" + base_name_of(t.path) + "/s.ptz"));
+  Run alias2 =
+      ptz("decode -f " + quote(t.at("s.ptz")) + " " + quote(t.path + "/../" + base_name_of(t.path) + "/s.ptz"));
   CHECK(alias2.exit == 1);
 }
 
@@ -258,13 +301,18 @@ TEST_CASE("cli: re-encoding a decoded file gives the same grid points near float
   const double u = std::ldexp(1.0, -13), s = u * 2.0005, e = 4095 * s, ox = 1024.0, oy = 1024.0 + 100.49 * u;
   std::string xyz;
   char line[96];
-  auto add = [&](double x, double y) { std::snprintf(line, sizeof line, "%.17g %.17g 0\n", x, y); xyz += line; };
+  auto add = [&](double x, double y) {
+    std::snprintf(line, sizeof line, "%.17g %.17g 0\n", x, y);
+    xyz += line;
+  };
   add(ox, oy);
   add(ox + e, oy);
   for (int g = 4095 - 300; g < 4095 - 1; ++g) add(ox + (g % 7) * s, oy + g * s);
   const std::string in = t.file("near.xyz", xyz);
   REQUIRE(ptz("encode -q " + quote(in) + " -o " + quote(t.at("a.ptz"))).exit == 0);
-  REQUIRE(ptz("decode -q " + quote(t.at("a.ptz")) + " -o " + quote(t.at("a.ply")) + " --raw-grid " + quote(t.at("a.grid"))).exit == 0);
+  REQUIRE(
+      ptz("decode -q " + quote(t.at("a.ptz")) + " -o " + quote(t.at("a.ply")) + " --raw-grid " + quote(t.at("a.grid")))
+          .exit == 0);
   REQUIRE(ptz("encode -q " + quote(t.at("a.ply")) + " -o " + quote(t.at("b.ptz"))).exit == 0);
   REQUIRE(ptz("decode -q " + quote(t.at("b.ptz")) + " --raw-grid " + quote(t.at("b.grid"))).exit == 0);
   auto triples = [&](const std::string& file) {
@@ -314,7 +362,8 @@ TEST_CASE("cli: info --json keeps a failed file in its place, info -q prints onl
 
 TEST_CASE("cli: an origin and step in JSON read back exactly", "[cli]") {
   TempDir t;
-  const std::string in = t.file("utm.xyz", "512700.875 5403547.5 295.25\n512710.125 5403550.25 297.5\n512705 5403549 296\n");
+  const std::string in =
+      t.file("utm.xyz", "512700.875 5403547.5 295.25\n512710.125 5403550.25 297.5\n512705 5403549 296\n");
   REQUIRE(ptz("encode -q " + quote(in) + " -o " + quote(t.at("u.ptz"))).exit == 0);
   const std::string json = ptz_stdout("info --json " + quote(t.at("u.ptz")));
   CHECK(json.find("\"origin\":[512700.875,5403547.5,295.25]") != std::string::npos);
@@ -340,11 +389,11 @@ TEST_CASE("cli: Ctrl-C while writing removes the temporary file and leaves no ou
   TempDir t;
   const std::string in = t.file("g.xyz", grid_xyz(30));
   REQUIRE(ptz("encode -q " + quote(in) + " -o " + quote(t.at("g.ptz"))).exit == 0);
-  for (const std::string command : {"encode -f " + quote(in) + " -o " + quote(t.at("again.ptz")),
-                                    "decode " + quote(t.at("g.ptz")) + " -o " + quote(t.at("g.ply"))}) {
+  for (const std::string& command : {"encode -f " + quote(in) + " -o " + quote(t.at("again.ptz")),
+                                     "decode " + quote(t.at("g.ptz")) + " -o " + quote(t.at("g.ply"))}) {
     INFO(command);
-    const std::string cmd = "strace -f -qq -o /dev/null -e trace=fsync -e inject=fsync:signal=SIGINT " + quote(PTZ_CLI) +
-                            " " + command + " 2>/dev/null";
+    const std::string cmd = "strace -f -qq -o /dev/null -e trace=fsync -e inject=fsync:signal=SIGINT " +
+                            quote(PTZ_CLI) + " " + command + " 2>/dev/null";
     const int status = std::system(cmd.c_str());
     REQUIRE(WIFEXITED(status));
     CHECK(WEXITSTATUS(status) == 130);  // stopped by SIGINT (strace exits 128 + signal)
@@ -375,7 +424,8 @@ TEST_CASE("cli: memory and point limits out of range, and unknown commands, are 
   REQUIRE(ptz("encode -q " + quote(in) + " -o " + quote(t.at("g.ptz"))).exit == 0);
   for (const char* limit : {"-1", "0"}) {
     INFO(limit);
-    CHECK(ptz("decode --max-points " + std::string(limit) + " " + quote(t.at("g.ptz")) + " -o " + quote(t.at("g.ply"))).exit == 1);
+    CHECK(ptz("decode --max-points " + std::string(limit) + " " + quote(t.at("g.ptz")) + " -o " + quote(t.at("g.ply")))
+              .exit == 1);
   }
   Run unknown = ptz("frob " + quote(in));
   CHECK(unknown.exit == 1);
@@ -384,7 +434,7 @@ TEST_CASE("cli: memory and point limits out of range, and unknown commands, are 
 
 TEST_CASE("cli: predictor shares add up to 100% with duplicates and several trees", "[cli]") {
   TempDir t;
-  std::string xyz = grid_xyz(12) + grid_xyz(12);  // every point twice
+  std::string xyz = grid_xyz(12) + grid_xyz(12);                                // every point twice
   for (int i = 0; i < 20; ++i) xyz += std::to_string(500 + 40 * i) + " 0 0\n";  // lone points: trees of their own
   const std::string in = t.file("d.xyz", xyz);
   const std::string json = ptz_stdout("encode --json -q " + quote(in) + " -o " + quote(t.at("d.ptz")));
@@ -439,7 +489,8 @@ TEST_CASE("cli: a decode batch goes to a folder, reports and skips a bad file", 
   std::string bad = t.file("bad.ptz", slurp(t.at("a.ptz")).substr(0, 30));
   std::string out = t.path + "/out";
   mkdir(out.c_str(), 0755);
-  Run r = ptz("decode -j 2 " + quote(t.at("a.ptz")) + " " + quote(bad) + " " + quote(t.at("b.ptz")) + " -d " + quote(out));
+  Run r =
+      ptz("decode -j 2 " + quote(t.at("a.ptz")) + " " + quote(bad) + " " + quote(t.at("b.ptz")) + " -d " + quote(out));
   CHECK(r.exit == 2);
   CHECK(r.err.find("bad.ptz") != std::string::npos);
   CHECK(r.err.find("1 of 3 files failed") != std::string::npos);

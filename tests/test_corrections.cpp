@@ -105,7 +105,10 @@ TEST_CASE("rate: cost() predicts the coded size of corrections and symbols", "[c
     SymbolCoder sym;
     double predicted = 0;
     for (int i = 0; i < 30000; ++i) {
-      auto comp = [&] { int v = i % 50 == 0 ? int(unit(rng) * 3000) : small(rng); return rng() & 1 ? -v : v; };
+      auto comp = [&] {
+        int v = i % 50 == 0 ? int(unit(rng) * 3000) : small(rng);
+        return rng() & 1 ? -v : v;
+      };
       CorrectionContext ctx{Predictor(i % 4), Vec3d{unit(rng), unit(rng), unit(rng)}, Vec3i{comp(), comp(), comp()},
                             uint8_t(i % kMagnitudeClasses)};
       const Vec3i c{comp(), comp(), comp()};

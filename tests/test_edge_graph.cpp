@@ -204,7 +204,11 @@ bool connects(const std::vector<Vec3i>& pts, const EdgeGraph& g, const std::vect
     const uint32_t v = stack.back();
     stack.pop_back();
     for (uint32_t w : row(g, v))
-      if (!seen[w] && norm2(pts[w] - pts[v]) <= max_l2) { seen[w] = 1; ++reached; stack.push_back(w); }
+      if (!seen[w] && norm2(pts[w] - pts[v]) <= max_l2) {
+        seen[w] = 1;
+        ++reached;
+        stack.push_back(w);
+      }
   }
   return reached == part.size();
 }
@@ -215,9 +219,8 @@ TEST_CASE("edge graph: each part's L is the least length whose edges connect it"
   // That is the longest edge of the part's minimum spanning tree.  The graph keeps
   // every k-nearest edge no longer than L, so the part must be connected by its
   // edges up to L and not by those shorter than L; and no edge leaves a part.
-  for (const std::vector<Vec3i>& pts :
-       {scattered(1500), patch_and_outliers(), line_and_cluster(), grid_sheet(40, 30), two_spacings(),
-        three_clusters()}) {
+  for (const std::vector<Vec3i>& pts : {scattered(1500), patch_and_outliers(), line_and_cluster(), grid_sheet(40, 30),
+                                        two_spacings(), three_clusters()}) {
     const EdgeGraph g = build_edge_graph(pts, kNeighbours, 2);
     std::vector<std::vector<uint32_t>> parts(g.part_root.size());
     bool inside = true;

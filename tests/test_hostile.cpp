@@ -161,7 +161,11 @@ TEST_CASE("decoder: damage behind a valid checksum is caught or decodes to valid
       for (int k = 0; k < flips; ++k) g[rng() % (g.size() - 4)] ^= uint8_t(1 + rng() % 255);
       reseal(g);
       ptz::Cloud c;
-      if (!decodes(g, c)) { ++rejected; REQUIRE(c.q.empty()); continue; }
+      if (!decodes(g, c)) {
+        ++rejected;
+        REQUIRE(c.q.empty());
+        continue;
+      }
       const uint32_t maxq = (1u << c.header.bits) - 1;
       REQUIRE(c.q.size() == 3 * c.header.points);
       for (uint32_t v : c.q) REQUIRE(v <= maxq);
@@ -172,9 +176,13 @@ TEST_CASE("decoder: damage behind a valid checksum is caught or decodes to valid
 
 TEST_CASE("decoder: impossible header fields are rejected", "[hostile]") {
   const std::vector<uint8_t> f = sample_file(ptz::Coder::axial);
-  struct Edit { size_t offset; uint8_t value; const char* what; };
-  const Edit edits[] = {{4, 2, "version"},   {16, 3, "bits below 4"}, {16, 30, "bits above 21"},
-                        {17, 7, "coder"},    {18, 1, "attributes"},   {20, 0, "chunk count"},
+  struct Edit {
+    size_t offset;
+    uint8_t value;
+    const char* what;
+  };
+  const Edit edits[] = {{4, 2, "version"},    {16, 3, "bits below 4"},   {16, 30, "bits above 21"},
+                        {17, 7, "coder"},     {18, 1, "attributes"},     {20, 0, "chunk count"},
                         {15, 0x40, "points"}, {71, 0x7f, "chunk points"}};
   for (const Edit& e : edits) {
     std::vector<uint8_t> g = f;

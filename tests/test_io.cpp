@@ -36,8 +36,8 @@ struct Read {
 
 Read read_mem(const std::string& name, const std::string& bytes) {
   Read r;
-  r.ok = ptz::io::read_points_from_memory(name, reinterpret_cast<const uint8_t*>(bytes.data()), bytes.size(),
-                                          r.points, r.error);
+  r.ok = ptz::io::read_points_from_memory(name, reinterpret_cast<const uint8_t*>(bytes.data()), bytes.size(), r.points,
+                                          r.error);
   return r;
 }
 
@@ -118,8 +118,8 @@ std::string ply_header(const std::string& format, const std::string& body) {
 // PCD binary_compressed body: the two sizes, then LZF data.
 std::string lzf_block(const std::string& raw) {
   std::vector<char> packed(raw.size() * 2 + 64);
-  unsigned n = lzf_compress(raw.data(), static_cast<unsigned>(raw.size()), packed.data(),
-                            static_cast<unsigned>(packed.size()));
+  unsigned n =
+      lzf_compress(raw.data(), static_cast<unsigned>(raw.size()), packed.data(), static_cast<unsigned>(packed.size()));
   REQUIRE(n > 0);
   Bytes b;
   b.le<uint32_t>(n).le<uint32_t>(static_cast<uint32_t>(raw.size()));
@@ -157,12 +157,12 @@ std::string shared_model(const std::string& file) {
 #endif
 }
 
-#define SKIP_WITHOUT_SHARED_MODELS()                                          \
-  do {                                                                        \
-    if (!shared_models_available()) {                                         \
-      WARN("shared models folder not found (PTZ_SHARED_MODELS); skipping");   \
-      return;                                                                 \
-    }                                                                         \
+#define SKIP_WITHOUT_SHARED_MODELS()                                        \
+  do {                                                                      \
+    if (!shared_models_available()) {                                       \
+      WARN("shared models folder not found (PTZ_SHARED_MODELS); skipping"); \
+      return;                                                               \
+    }                                                                       \
   } while (0)
 
 // A fresh empty folder under the system temp dir, removed at scope exit.
@@ -233,12 +233,10 @@ TEST_CASE("ply: every scalar type name is accepted for x,y,z", "[io][ply]") {
     bool is_signed, is_float;
   };
   const Type types[] = {
-      {"char", 1, true, false},   {"int8", 1, true, false},      {"uchar", 1, false, false},
-      {"uint8", 1, false, false}, {"short", 2, true, false},     {"int16", 2, true, false},
-      {"ushort", 2, false, false}, {"uint16", 2, false, false},  {"int", 4, true, false},
-      {"int32", 4, true, false},  {"uint", 4, false, false},     {"uint32", 4, false, false},
-      {"float", 4, true, true},   {"float32", 4, true, true},    {"double", 8, true, true},
-      {"float64", 8, true, true},
+      {"char", 1, true, false},  {"int8", 1, true, false},   {"uchar", 1, false, false},  {"uint8", 1, false, false},
+      {"short", 2, true, false}, {"int16", 2, true, false},  {"ushort", 2, false, false}, {"uint16", 2, false, false},
+      {"int", 4, true, false},   {"int32", 4, true, false},  {"uint", 4, false, false},   {"uint32", 4, false, false},
+      {"float", 4, true, true},  {"float32", 4, true, true}, {"double", 8, true, true},   {"float64", 8, true, true},
   };
   for (const Type& t : types) {
     for (bool big : {false, true}) {
@@ -249,11 +247,16 @@ TEST_CASE("ply: every scalar type name is accepted for x,y,z", "[io][ply]") {
       b.text(ply_header(big ? "binary_big_endian" : "binary_little_endian", "element vertex 1\n" + props));
       const double values[3] = {t.is_signed ? -7.0 : 7.0, 100.0, 0.0};
       for (double v : values) {
-        if (t.is_float && t.size == 4) big ? b.be(float(v)) : b.le(float(v));
-        else if (t.is_float) big ? b.be(v) : b.le(v);
-        else if (t.size == 1) b.le<int8_t>(int8_t(v));
-        else if (t.size == 2) big ? b.be<int16_t>(int16_t(v)) : b.le<int16_t>(int16_t(v));
-        else big ? b.be<int32_t>(int32_t(v)) : b.le<int32_t>(int32_t(v));
+        if (t.is_float && t.size == 4)
+          big ? b.be(float(v)) : b.le(float(v));
+        else if (t.is_float)
+          big ? b.be(v) : b.le(v);
+        else if (t.size == 1)
+          b.le<int8_t>(int8_t(v));
+        else if (t.size == 2)
+          big ? b.be<int16_t>(int16_t(v)) : b.le<int16_t>(int16_t(v));
+        else
+          big ? b.be<int32_t>(int32_t(v)) : b.le<int32_t>(int32_t(v));
       }
       require_points(read_mem("t.ply", b.s), {values[0], values[1], values[2]});
       // The same type in an ascii file.
@@ -361,8 +364,8 @@ TEST_CASE("ply: NaN and infinite coordinates are dropped and counted", "[io][ply
 }
 
 TEST_CASE("ply: empty vertex element gives an empty point set", "[io][ply]") {
-  std::string ply = ply_header("binary_little_endian",
-                               "element vertex 0\nproperty float x\nproperty float y\nproperty float z\n");
+  std::string ply =
+      ply_header("binary_little_endian", "element vertex 0\nproperty float x\nproperty float y\nproperty float z\n");
   Read r = read_mem("a.ply", ply);
   require_points(r, {});
 }
@@ -373,8 +376,9 @@ TEST_CASE("ply: CRLF line endings are accepted", "[io][ply]") {
       "end_header\r\n1 2 3\r\n";
   require_points(read_mem("a.ply", ply), {1, 2, 3});
   std::string bin = Bytes()
-                        .text("ply\r\nformat binary_little_endian 1.0\r\nelement vertex 1\r\nproperty float x\r\n"
-                              "property float y\r\nproperty float z\r\nend_header\r\n")
+                        .text(
+                            "ply\r\nformat binary_little_endian 1.0\r\nelement vertex 1\r\nproperty float x\r\n"
+                            "property float y\r\nproperty float z\r\nend_header\r\n")
                         .le3(1.0f, 2.0f, 3.0f)
                         .s;
   require_points(read_mem("a.ply", bin), {1, 2, 3});
@@ -392,8 +396,9 @@ TEST_CASE("ply: declared vertex count larger than the data is an error", "[io][p
     require_error(read_mem("bunny.ply", b.s), "bunny.ply", "vertex count 5 but file ends after 2 vertices");
   }
   SECTION("binary with a list property, data ending inside a vertex") {
-    std::string with_list = "element vertex 3\nproperty list uchar int i\nproperty float x\nproperty float y\n"
-                            "property float z\n";
+    std::string with_list =
+        "element vertex 3\nproperty list uchar int i\nproperty float x\nproperty float y\n"
+        "property float z\n";
     Bytes b;
     b.text(ply_header("binary_little_endian", with_list)).le<uint8_t>(2).le<int32_t>(7).le<int32_t>(8);
     b.le3(1.0f, 2.0f, 3.0f).le<uint8_t>(0);
@@ -414,8 +419,9 @@ TEST_CASE("ply: a header claiming 10^12 vertices fails fast without allocating",
   b.text(ply_header("binary_little_endian", decl)).le3(1.0, 2.0, 3.0);
   require_error(read_mem("big.ply", b.s), "big.ply", "vertex count 1000000000000 but file ends after 1 vertices");
   Bytes l;
-  l.text(ply_header("binary_little_endian", "element vertex 1000000000000\nproperty list uint float v\n"
-                                            "property float x\nproperty float y\nproperty float z\n"))
+  l.text(ply_header("binary_little_endian",
+                    "element vertex 1000000000000\nproperty list uint float v\n"
+                    "property float x\nproperty float y\nproperty float z\n"))
       .le<uint32_t>(0)
       .le3(1.0f, 2.0f, 3.0f);
   require_error(read_mem("big.ply", l.s), "big.ply", "cannot fit in the remaining 16 bytes");
@@ -427,8 +433,9 @@ TEST_CASE("ply: a header claiming 10^12 vertices fails fast without allocating",
 TEST_CASE("ply: list property with absurd count is an error", "[io][ply]") {
   SECTION("in a face element before the vertices") {
     Bytes b;
-    b.text(ply_header("binary_little_endian", "element face 1\nproperty list uint int vertex_indices\n"
-                                              "element vertex 1\nproperty float x\nproperty float y\nproperty float z\n"))
+    b.text(ply_header("binary_little_endian",
+                      "element face 1\nproperty list uint int vertex_indices\n"
+                      "element vertex 1\nproperty float x\nproperty float y\nproperty float z\n"))
         .le<uint32_t>(4000000000u)
         .le<int32_t>(0)
         .le3(1.0f, 2.0f, 3.0f);
@@ -436,23 +443,26 @@ TEST_CASE("ply: list property with absurd count is an error", "[io][ply]") {
   }
   SECTION("inside the vertex element") {
     Bytes b;
-    b.text(ply_header("binary_big_endian", "element vertex 1\nproperty list int double junk\nproperty float x\n"
-                                           "property float y\nproperty float z\n"))
+    b.text(ply_header("binary_big_endian",
+                      "element vertex 1\nproperty list int double junk\nproperty float x\n"
+                      "property float y\nproperty float z\n"))
         .be<int32_t>(2147483647)
         .be3(1.0f, 2.0f, 3.0f);
     require_error(read_mem("a.ply", b.s), "a.ply", "count 2147483647 exceeds");
   }
   SECTION("negative count in binary") {
     Bytes b;
-    b.text(ply_header("binary_little_endian", "element face 1\nproperty list char int vertex_indices\n"
-                                              "element vertex 1\nproperty float x\nproperty float y\nproperty float z\n"))
+    b.text(ply_header("binary_little_endian",
+                      "element face 1\nproperty list char int vertex_indices\n"
+                      "element vertex 1\nproperty float x\nproperty float y\nproperty float z\n"))
         .le<int8_t>(-3)
         .le3(1.0f, 2.0f, 3.0f);
     require_error(read_mem("a.ply", b.s), "a.ply", "negative count");
   }
   SECTION("ascii") {
-    std::string decl = "element face 1\nproperty list uint int vertex_indices\nelement vertex 1\n"
-                       "property float x\nproperty float y\nproperty float z\n";
+    std::string decl =
+        "element face 1\nproperty list uint int vertex_indices\nelement vertex 1\n"
+        "property float x\nproperty float y\nproperty float z\n";
     require_error(read_mem("a.ply", ply_header("ascii", decl) + "4000000000 0 1 2\n1 2 3\n"), "a.ply",
                   "line 10: list 'vertex_indices' declares 4000000000 values but the line has 3");
     require_error(read_mem("a.ply", ply_header("ascii", decl) + "-1 0 1 2\n1 2 3\n"), "a.ply",
@@ -461,8 +471,8 @@ TEST_CASE("ply: list property with absurd count is an error", "[io][ply]") {
 }
 
 TEST_CASE("ply: truncated header is an error", "[io][ply]") {
-  std::string full = ply_header("binary_little_endian",
-                                "element vertex 1\nproperty float x\nproperty float y\nproperty float z\n");
+  std::string full =
+      ply_header("binary_little_endian", "element vertex 1\nproperty float x\nproperty float y\nproperty float z\n");
   require_error(read_mem("a.ply", full.substr(0, full.find("end_header"))), "a.ply", "without 'end_header'");
   require_error(read_mem("a.ply", "ply\n"), "a.ply", "without 'end_header'");
   require_error(read_mem("a.ply", "ply"), "a.ply", "without 'end_header'");
@@ -474,9 +484,11 @@ TEST_CASE("ply: truncated header is an error", "[io][ply]") {
 
 TEST_CASE("ply: missing x/y/z property is an error", "[io][ply]") {
   std::string decl = "element vertex 1\nproperty float x\nproperty float z\n";
-  require_error(read_mem("a.ply", ply_header("ascii", decl) + "1 2\n"), "a.ply", "line 3: vertex element has no 'y' property");
-  require_error(read_mem("a.ply", ply_header("ascii", "element vertex 1\nproperty list uchar float x\n"
-                                                      "property float y\nproperty float z\n")),
+  require_error(read_mem("a.ply", ply_header("ascii", decl) + "1 2\n"), "a.ply",
+                "line 3: vertex element has no 'y' property");
+  require_error(read_mem("a.ply", ply_header("ascii",
+                                             "element vertex 1\nproperty list uchar float x\n"
+                                             "property float y\nproperty float z\n")),
                 "a.ply", "vertex property 'x' is a list");
   require_error(read_mem("a.ply", ply_header("ascii", "element face 0\nproperty list uchar int vertex_indices\n")),
                 "a.ply", "no 'vertex' element");
@@ -496,10 +508,12 @@ TEST_CASE("ply: unknown property type is an error", "[io][ply]") {
 TEST_CASE("ply: malformed header lines are errors", "[io][ply]") {
   require_error(read_mem("a.ply", ply_header("binary_middle_endian", "")), "a.ply", "unknown PLY format");
   require_error(read_mem("a.ply", "ply\nelement vertex 0\nend_header\n"), "a.ply", "end_header before any 'format'");
-  require_error(read_mem("a.ply", ply_header("ascii", "property float x\n")), "a.ply", "property declared before any element");
+  require_error(read_mem("a.ply", ply_header("ascii", "property float x\n")), "a.ply",
+                "property declared before any element");
   require_error(read_mem("a.ply", ply_header("ascii", "element vertex -1\n")), "a.ply", "not a non-negative integer");
   require_error(read_mem("a.ply", ply_header("ascii", "element vertex\n")), "a.ply", "missing element count");
-  require_error(read_mem("a.ply", ply_header("ascii", "elephant vertex 3\n")), "a.ply", "unknown header keyword 'elephant'");
+  require_error(read_mem("a.ply", ply_header("ascii", "elephant vertex 3\n")), "a.ply",
+                "unknown header keyword 'elephant'");
 }
 
 TEST_CASE("ply: ascii vertex lines with wrong values are errors naming the line", "[io][ply]") {
@@ -550,9 +564,9 @@ TEST_CASE("pcd: binary_compressed organised cloud drops NaN points", "[io][pcd]"
     }
   }
   std::string raw = label.s + x.s + y.s + z.s + normal.s + rgba.s;
-  std::string pcd = pcd_header("label x y z normal rgba", "4 4 4 4 4 4", "U F F F F U", "1 1 1 1 3 1", w, h,
-                               "binary_compressed") +
-                    lzf_block(raw);
+  std::string pcd =
+      pcd_header("label x y z normal rgba", "4 4 4 4 4 4", "U F F F F U", "1 1 1 1 3 1", w, h, "binary_compressed") +
+      lzf_block(raw);
   Read r = read_mem("kinect.pcd", pcd);
   require_points(r, expected, dropped);
   CHECK(dropped == 5);
@@ -565,22 +579,30 @@ TEST_CASE("pcd: every TYPE/SIZE combination converts to double", "[io][pcd]") {
     int size;
     double value;
   };
-  const Case cases[] = {{"F", 4, -0.75}, {"F", 8, 0.1},      {"I", 1, -128},          {"I", 2, -32768},
-                        {"I", 4, -2e9},  {"I", 8, -9e15},    {"U", 1, 255},           {"U", 2, 65535},
-                        {"U", 4, 4e9},   {"U", 8, 1.8e19}};
+  const Case cases[] = {{"F", 4, -0.75}, {"F", 8, 0.1}, {"I", 1, -128},  {"I", 2, -32768}, {"I", 4, -2e9},
+                        {"I", 8, -9e15}, {"U", 1, 255}, {"U", 2, 65535}, {"U", 4, 4e9},    {"U", 8, 1.8e19}};
   for (const Case& c : cases) {
     INFO("TYPE " << c.type << " SIZE " << c.size);
     Bytes b;
     b.text(pcd_header("x y z", std::to_string(c.size) + " 4 4", std::string(c.type) + " F F", "1 1 1", 1, 1, "binary"));
-    if (c.type[0] == 'F') c.size == 4 ? b.le(float(c.value)) : b.le(c.value);
-    else if (c.type[0] == 'I' && c.size == 1) b.le<int8_t>(int8_t(c.value));
-    else if (c.type[0] == 'I' && c.size == 2) b.le<int16_t>(int16_t(c.value));
-    else if (c.type[0] == 'I' && c.size == 4) b.le<int32_t>(int32_t(c.value));
-    else if (c.type[0] == 'I') b.le<int64_t>(int64_t(c.value));
-    else if (c.size == 1) b.le<uint8_t>(uint8_t(c.value));
-    else if (c.size == 2) b.le<uint16_t>(uint16_t(c.value));
-    else if (c.size == 4) b.le<uint32_t>(uint32_t(c.value));
-    else b.le<uint64_t>(uint64_t(c.value));
+    if (c.type[0] == 'F')
+      c.size == 4 ? b.le(float(c.value)) : b.le(c.value);
+    else if (c.type[0] == 'I' && c.size == 1)
+      b.le<int8_t>(int8_t(c.value));
+    else if (c.type[0] == 'I' && c.size == 2)
+      b.le<int16_t>(int16_t(c.value));
+    else if (c.type[0] == 'I' && c.size == 4)
+      b.le<int32_t>(int32_t(c.value));
+    else if (c.type[0] == 'I')
+      b.le<int64_t>(int64_t(c.value));
+    else if (c.size == 1)
+      b.le<uint8_t>(uint8_t(c.value));
+    else if (c.size == 2)
+      b.le<uint16_t>(uint16_t(c.value));
+    else if (c.size == 4)
+      b.le<uint32_t>(uint32_t(c.value));
+    else
+      b.le<uint64_t>(uint64_t(c.value));
     b.le(1.0f).le(2.0f);
     require_points(read_mem("a.pcd", b.s), {c.value, 1, 2});
   }
@@ -594,7 +616,8 @@ TEST_CASE("pcd: double precision UTM coordinates survive unchanged", "[io][pcd]"
     x.le(px), y.le(py), z.le(pz);
     expected.insert(expected.end(), {px, py, pz});
   }
-  std::string pcd = pcd_header("x y z", "8 8 8", "F F F", "1 1 1", 50, 1, "binary_compressed") + lzf_block(x.s + y.s + z.s);
+  std::string pcd =
+      pcd_header("x y z", "8 8 8", "F F F", "1 1 1", 50, 1, "binary_compressed") + lzf_block(x.s + y.s + z.s);
   require_points(read_mem("utm.pcd", pcd), expected);
 }
 
@@ -650,8 +673,9 @@ TEST_CASE("pcd: binary body shorter than declared is an error", "[io][pcd]") {
 }
 
 TEST_CASE("pcd: a header claiming 10^12 points fails fast", "[io][pcd]") {
-  std::string header = "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 1000000000000\nHEIGHT 1\n"
-                       "POINTS 1000000000000\n";
+  std::string header =
+      "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 1000000000000\nHEIGHT 1\n"
+      "POINTS 1000000000000\n";
   require_error(read_mem("a.pcd", header + "DATA binary\n" + std::string(12, '\0')), "a.pcd",
                 "POINTS 1000000000000 but file ends after 1 points");
   require_error(read_mem("a.pcd", header + "DATA binary_compressed\n" + lzf_block(std::string(12, '\0'))), "a.pcd",
@@ -677,8 +701,7 @@ TEST_CASE("pcd: malformed header lines are errors", "[io][pcd]") {
                 "COUNT has 2 values");
   require_error(read_mem("a.pcd", pcd_header("x y z", "2 4 4", "F F F", "1 1 1", 1, 1, "ascii")), "a.pcd",
                 "field 'x': TYPE 'F' with SIZE 2 is not supported");
-  require_error(read_mem("a.pcd", pcd_header("x y z", "4 4 4", "F Q F", "1 1 1", 1, 1, "ascii")), "a.pcd",
-                "TYPE 'Q'");
+  require_error(read_mem("a.pcd", pcd_header("x y z", "4 4 4", "F Q F", "1 1 1", 1, 1, "ascii")), "a.pcd", "TYPE 'Q'");
   require_error(read_mem("a.pcd", pcd_header("x y z", "4 4 4", "F F F", "1 0 1", 1, 1, "ascii")), "a.pcd",
                 "has COUNT 0");
   require_error(read_mem("a.pcd", pcd_header("x y z", "4 4 4", "F F F", "1 1 1", 1, 1, "binary_lz4")), "a.pcd",
@@ -795,8 +818,9 @@ TEST_CASE("obj: a file without vertices is an empty point set", "[io][obj]") {
 // =============================================================== OFF
 
 TEST_CASE("off: comments before the counts line and extra colour columns", "[io][off]") {
-  std::string off = "COFF\n# made by hand\n\n3 1 0\n1 2 3 255 0 0 255\n4 5 6 0 255 0 255  # comment\n7 8 9 0 0 255 255\n"
-                    "3 0 1 2\n";
+  std::string off =
+      "COFF\n# made by hand\n\n3 1 0\n1 2 3 255 0 0 255\n4 5 6 0 255 0 255  # comment\n7 8 9 0 0 255 255\n"
+      "3 0 1 2\n";
   Read r = read_mem("m.off", off);
   require_points(r, {1, 2, 3, 4, 5, 6, 7, 8, 9});
   CHECK(r.points.format == "off");
@@ -811,12 +835,15 @@ TEST_CASE("off: counts on the magic line and NOFF/CNOFF/STOFF variants", "[io][o
 }
 
 TEST_CASE("off: fewer vertices than declared is an error", "[io][off]") {
-  require_error(read_mem("m.off", "OFF\n3 1 0\n1 2 3\n4 5 6\n"), "m.off", "line 2: vertex count 3 but file ends after 2 vertices");
-  require_error(read_mem("m.off", "OFF\n2 0 0\n1 2 3\n4 5\n"), "m.off", "line 4: expected 3 numbers (x y z) but found 2");
+  require_error(read_mem("m.off", "OFF\n3 1 0\n1 2 3\n4 5 6\n"), "m.off",
+                "line 2: vertex count 3 but file ends after 2 vertices");
+  require_error(read_mem("m.off", "OFF\n2 0 0\n1 2 3\n4 5\n"), "m.off",
+                "line 4: expected 3 numbers (x y z) but found 2");
 }
 
 TEST_CASE("off: 4OFF, nOFF and binary OFF are rejected clearly", "[io][off]") {
-  require_error(read_mem("m.off", "4OFF\n1 0 0\n1 2 3 4\n"), "m.off", "'4OFF' (4D or n-dimensional OFF) is not supported");
+  require_error(read_mem("m.off", "4OFF\n1 0 0\n1 2 3 4\n"), "m.off",
+                "'4OFF' (4D or n-dimensional OFF) is not supported");
   require_error(read_mem("m.off", "nOFF\n3\n1 0 0\n1 2 3\n"), "m.off", "not supported");
   require_error(read_mem("m.off", "OFF BINARY\n\x01\x02"), "m.off", "binary OFF is not supported");
 }
@@ -865,8 +892,9 @@ TEST_CASE("detect: the extension decides for plain text, case-insensitively", "[
 TEST_CASE("detect: stdin without an extension sniffs OBJ and numeric text", "[io][detect]") {
   CHECK(read_mem("-", "# obj\nv 1 2 3\nf 1 1 1\n").points.format == "obj");
   CHECK(read_mem("-", "1,2,3\n").points.format == "xyz");
-  CHECK(read_mem("<stdin>", "ply\nformat ascii 1.0\nelement vertex 0\nproperty float x\nproperty float y\n"
-                            "property float z\nend_header\n")
+  CHECK(read_mem("<stdin>",
+                 "ply\nformat ascii 1.0\nelement vertex 0\nproperty float x\nproperty float y\n"
+                 "property float z\nend_header\n")
             .points.format == "ply-ascii");
 }
 
@@ -882,7 +910,10 @@ TEST_CASE("detect: an unknown format is an error", "[io][detect]") {
 }
 
 TEST_CASE("detect: a UTF-8 byte order mark is ignored", "[io][detect]") {
-  require_points(read_mem("scan.xyz", "\xEF\xBB\xBF" "1 2 3\n"), {1, 2, 3});
+  require_points(read_mem("scan.xyz",
+                          "\xEF\xBB\xBF"
+                          "1 2 3\n"),
+                 {1, 2, 3});
   require_points(read_mem("mesh", "\xEF\xBB\xBFOFF\n1 0 0\n1 2 3\n"), {1, 2, 3});
 }
 
@@ -890,11 +921,14 @@ TEST_CASE("detect: results from an earlier read do not leak into a failed one", 
   PointSet ps;
   std::string error;
   std::string good = "1 2 3\n", bad = "1 2\n";
-  REQUIRE(ptz::io::read_points_from_memory("a.xyz", reinterpret_cast<const uint8_t*>(good.data()), good.size(), ps, error));
-  REQUIRE_FALSE(ptz::io::read_points_from_memory("a.xyz", reinterpret_cast<const uint8_t*>(bad.data()), bad.size(), ps, error));
+  REQUIRE(
+      ptz::io::read_points_from_memory("a.xyz", reinterpret_cast<const uint8_t*>(good.data()), good.size(), ps, error));
+  REQUIRE_FALSE(
+      ptz::io::read_points_from_memory("a.xyz", reinterpret_cast<const uint8_t*>(bad.data()), bad.size(), ps, error));
   CHECK(ps.xyz.empty());
   CHECK(ps.format.empty());
-  REQUIRE(ptz::io::read_points_from_memory("a.xyz", reinterpret_cast<const uint8_t*>(good.data()), good.size(), ps, error));
+  REQUIRE(
+      ptz::io::read_points_from_memory("a.xyz", reinterpret_cast<const uint8_t*>(good.data()), good.size(), ps, error));
   CHECK(error.empty());
 }
 
@@ -913,7 +947,12 @@ TEST_CASE("read_points: a directory is an error", "[io][file]") {
 TEST_CASE("read_points: an unreadable file is an error", "[io][file]") {
   TempDir dir;
   std::string path = (dir.path / "secret.xyz").string();
-  { std::FILE* f = std::fopen(path.c_str(), "wb"); REQUIRE(f); std::fputs("1 2 3\n", f); std::fclose(f); }
+  {
+    std::FILE* f = std::fopen(path.c_str(), "wb");
+    REQUIRE(f);
+    std::fputs("1 2 3\n", f);
+    std::fclose(f);
+  }
   fs::permissions(path, fs::perms::none);
   if (std::FILE* f = std::fopen(path.c_str(), "rb")) {  // root ignores permissions
     std::fclose(f);
@@ -1028,19 +1067,28 @@ std::vector<std::string> sample_files() {
   ptz::io::write_ply_to_memory(xyz.data(), 3, 0.0, ply_double);
   ptz::io::write_ply_to_memory(xyz.data(), 3, 1.0, ply_float);
   Bytes faces;
-  faces.text(ply_header("binary_big_endian", "element face 2\nproperty list uchar int vertex_indices\n"
-                                             "element vertex 2\nproperty float x\nproperty list ushort uchar l\n"
-                                             "property float y\nproperty float z\n"));
+  faces.text(ply_header("binary_big_endian",
+                        "element face 2\nproperty list uchar int vertex_indices\n"
+                        "element vertex 2\nproperty float x\nproperty list ushort uchar l\n"
+                        "property float y\nproperty float z\n"));
   faces.be<uint8_t>(3).be<int32_t>(0).be<int32_t>(1).be<int32_t>(2).be<uint8_t>(1).be<int32_t>(0);
   faces.be(1.0f).be<uint16_t>(2).be<uint8_t>(1).be<uint8_t>(1).be(2.0f).be(3.0f);
   faces.be(4.0f).be<uint16_t>(0).be(5.0f).be(6.0f);
-  std::string raw = Bytes().le3(1.f, 2.f, 3.f).le3(4.f, 5.f, 6.f).le3(7.f, 8.f, 9.f).le<uint32_t>(1).le<uint32_t>(2).le<uint32_t>(3).s;
+  std::string raw = Bytes()
+                        .le3(1.f, 2.f, 3.f)
+                        .le3(4.f, 5.f, 6.f)
+                        .le3(7.f, 8.f, 9.f)
+                        .le<uint32_t>(1)
+                        .le<uint32_t>(2)
+                        .le<uint32_t>(3)
+                        .s;
   return {
       std::string(ply_float.begin(), ply_float.end()),
       std::string(ply_double.begin(), ply_double.end()),
       faces.s,
-      ply_header("ascii", "element face 1\nproperty list uchar int vertex_indices\nelement vertex 2\n"
-                          "property float x\nproperty float y\nproperty float z\n") +
+      ply_header("ascii",
+                 "element face 1\nproperty list uchar int vertex_indices\nelement vertex 2\n"
+                 "property float x\nproperty float y\nproperty float z\n") +
           "3 0 1 1\n1 2 3\n4 5 6\n",
       pcd_header("x y z rgb", "4 4 4 4", "F F F U", "1 1 1 1", 3, 1, "binary_compressed") + lzf_block(raw),
       xyz_pcd_binary(3),

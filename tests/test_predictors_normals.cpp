@@ -17,7 +17,7 @@ TEST_CASE("predictors: on a grid in the xy plane they name the four neighbours",
   Predictions p = predict(d, n);
   CHECK(p.p[kBase] == Vec3i{0, 0, 0});
   CHECK(p.p[kForward] == Vec3i{3, 0, 0});
-  CHECK(p.p[kLeft] == Vec3i{0, 3, 0});   // n x d turns d a quarter turn counter-clockwise
+  CHECK(p.p[kLeft] == Vec3i{0, 3, 0});  // n x d turns d a quarter turn counter-clockwise
   CHECK(p.p[kRight] == Vec3i{0, -3, 0});
   for (Predictor k : {kBase, kLeft, kRight, kForward}) CHECK(predict_one(k, d, n) == p.p[k]);
 }

@@ -60,14 +60,20 @@ TEST_CASE("range coder: integer models cover their whole range", "[range_coder]"
     RangeEncoder enc(buf);
     IntModel s;
     UIntModel u;
-    for (int32_t v : values) { s.encode(enc, v); u.encode(enc, uint32_t(v)); }
+    for (int32_t v : values) {
+      s.encode(enc, v);
+      u.encode(enc, uint32_t(v));
+    }
     u.encode(enc, UINT32_MAX);
     enc.finish();
   }
   RangeDecoder dec(buf.data(), buf.size());
   IntModel s;
   UIntModel u;
-  for (int32_t v : values) { REQUIRE(s.decode(dec) == v); REQUIRE(u.decode(dec) == uint32_t(v)); }
+  for (int32_t v : values) {
+    REQUIRE(s.decode(dec) == v);
+    REQUIRE(u.decode(dec) == uint32_t(v));
+  }
   REQUIRE(u.decode(dec) == UINT32_MAX);
   CHECK_FALSE(dec.failed());
 }

@@ -24,7 +24,10 @@ void check_round_trip(const Points& p, ptz::Coder coder, int bits = 12) {
   REQUIRE(decoded_grid(cloud) == expected_grid(p, cloud.header));
 }
 
-struct Case { const char* name; Points points; };
+struct Case {
+  const char* name;
+  Points points;
+};
 
 std::vector<Case> synthetic_cases() {
   return {
@@ -36,7 +39,12 @@ std::vector<Case> synthetic_cases() {
       {"one point", {1.5, -2.0, 3.0}},
       {"two points", {0, 0, 0, 1, 2, 3}},
       {"all points equal", Points(3 * 500, 7.25)},
-      {"collinear points", [] { Points p; for (int i = 0; i < 700; ++i) p.insert(p.end(), {i * 0.5, i * 0.25, -i * 1.0}); return p; }()},
+      {"collinear points",
+       [] {
+         Points p;
+         for (int i = 0; i < 700; ++i) p.insert(p.end(), {i * 0.5, i * 0.25, -i * 1.0});
+         return p;
+       }()},
       {"two far-apart parts", concat(wavy_grid(40, 40), translated(wavy_grid(40, 40), 100.0))},
       {"duplicated grid", concat(plane_grid(30, 30), plane_grid(30, 30))},
       {"large curved sheet (context sets settled on a prefix)", wavy_grid(300, 240)},
@@ -178,8 +186,13 @@ TwoEfforts encode_at_both_efforts(const Points& points) {
 // The rate tree wins by about 13% on the depth image and loses by about 4% on the
 // sheet (where the paper's cost and two of its variants tie).
 TEST_CASE("effort 2: the estimated-rate tree is kept for a depth image, not for a smooth sheet", "[roundtrip]") {
-  struct Expect { const char* name; Points points; bool rate; };
-  for (const Expect& e : {Expect{"depth image", depth_image(160, 120), true}, Expect{"curved sheet", wavy_grid(160, 140), false}}) {
+  struct Expect {
+    const char* name;
+    Points points;
+    bool rate;
+  };
+  for (const Expect& e :
+       {Expect{"depth image", depth_image(160, 120), true}, Expect{"curved sheet", wavy_grid(160, 140), false}}) {
     INFO(e.name);
     const auto [one, two, s1, s2] = encode_at_both_efforts(e.points);
     INFO("effort 1 " << one.size() << " B, effort 2 " << two.size() << " B");
@@ -187,8 +200,10 @@ TEST_CASE("effort 2: the estimated-rate tree is kept for a depth image, not for 
     CHECK(s2.trees[0] + s2.trees[1] + s2.trees[2] + s2.trees[3] + s2.trees[4] == 1);
     CHECK(s2.trees[4] == (e.rate ? 1u : 0u));
     CHECK(std::string(ptz::tree_cost_name(4)) == "rate");
-    if (e.rate) CHECK(two.size() < one.size());
-    else CHECK(two.size() <= one.size());
+    if (e.rate)
+      CHECK(two.size() < one.size());
+    else
+      CHECK(two.size() <= one.size());
     ptz::Cloud a, b;
     REQUIRE(ptz::decode(one.data(), one.size(), a).ok());
     REQUIRE(ptz::decode(two.data(), two.size(), b).ok());
@@ -202,7 +217,10 @@ TEST_CASE("effort 2: the estimated-rate tree is kept for a depth image, not for 
 TEST_CASE("effort 2: tries every neighbour graph size and keeps one, effort 1 the 6 nearest only", "[roundtrip]") {
   REQUIRE(ptz::kGraphNeighbours[0] == 6);
   bool other = false;  // some cloud keeps a graph that effort 1 does not build
-  struct Expect { const char* name; Points points; };
+  struct Expect {
+    const char* name;
+    Points points;
+  };
   for (const Expect& e : {Expect{"depth image", depth_image(160, 120)}, Expect{"curved sheet", wavy_grid(160, 140)},
                           Expect{"sphere and plane", concat(random_sphere(1500), plane_grid(25, 25))}}) {
     INFO(e.name);
@@ -286,7 +304,10 @@ TEST_CASE("encoder: refuses empty, non-finite and out-of-range input with a mess
 
 TEST_CASE("round trip: every model in ../shared/models, both coders", "[roundtrip][models]") {
   DIR* dir = opendir(PTZ_SHARED_MODELS);
-  if (!dir) { WARN("skipped: " PTZ_SHARED_MODELS " is absent"); return; }
+  if (!dir) {
+    WARN("skipped: " PTZ_SHARED_MODELS " is absent");
+    return;
+  }
   std::vector<std::string> files;
   while (dirent* e = readdir(dir)) {
     std::string n = e->d_name;

@@ -106,8 +106,8 @@ TEST_CASE("spanning tree: points stored in another order and ranked grow the sam
       bool same_order = true, same_parents = true;
       for (size_t i = 0; i < a.order.size(); ++i) same_order &= order[b.order[i]] == a.order[i];
       for (uint32_t v = 0; v < stored.size(); ++v)
-        same_parents &= b.parent[v] == kNoParent ? a.parent[order[v]] == kNoParent
-                                                 : order[b.parent[v]] == a.parent[order[v]];
+        same_parents &=
+            b.parent[v] == kNoParent ? a.parent[order[v]] == kNoParent : order[b.parent[v]] == a.parent[order[v]];
       CHECK(same_order);
       CHECK(same_parents);
     }

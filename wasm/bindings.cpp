@@ -34,8 +34,8 @@ using emscripten::val;
 
 namespace {
 
-ptz::Cloud g_cloud;               // quantised points of the last decode
-std::vector<float> g_positions;   // float positions of the last decode(), relative to the origin
+ptz::Cloud g_cloud;              // quantised points of the last decode
+std::vector<float> g_positions;  // float positions of the last decode(), relative to the origin
 
 // wasm32 with memory growth tops out at 2 GiB; leave room for the input copy and the JS side.
 constexpr uint64_t kWasmMaxMemory = uint64_t(1400) << 20;
@@ -149,7 +149,8 @@ val decode(const std::string& bytes) {
 
 val decodeQuantized(const std::string& bytes) {
   val out = val::undefined();
-  if (decode_into_cloud(bytes, out, false)) out.set("grid", val(emscripten::typed_memory_view(g_cloud.q.size(), g_cloud.q.data())));
+  if (decode_into_cloud(bytes, out, false))
+    out.set("grid", val(emscripten::typed_memory_view(g_cloud.q.size(), g_cloud.q.data())));
   return out;
 }
 

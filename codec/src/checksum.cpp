@@ -18,7 +18,10 @@ struct Tables {
       for (int s = 1; s < 4; ++s) t[s][i] = (t[s - 1][i] >> 8) ^ t[0][t[s - 1][i] & 0xFF];
   }
 };
-const Tables& tables() { static const Tables k; return k; }
+const Tables& tables() {
+  static const Tables k;
+  return k;
+}
 }  // namespace
 
 uint32_t crc32(const uint8_t* p, size_t n, uint32_t crc) {
@@ -27,7 +30,8 @@ uint32_t crc32(const uint8_t* p, size_t n, uint32_t crc) {
   while (n >= 4) {
     crc ^= uint32_t(p[0]) | uint32_t(p[1]) << 8 | uint32_t(p[2]) << 16 | uint32_t(p[3]) << 24;
     crc = t[3][crc & 0xFF] ^ t[2][(crc >> 8) & 0xFF] ^ t[1][(crc >> 16) & 0xFF] ^ t[0][crc >> 24];
-    p += 4; n -= 4;
+    p += 4;
+    n -= 4;
   }
   while (n--) crc = t[0][(crc ^ *p++) & 0xFF] ^ (crc >> 8);
   return ~crc;

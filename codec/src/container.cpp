@@ -50,7 +50,7 @@ static Status checksum_error(const uint8_t* data, size_t size, uint32_t nchunks)
   uint64_t expected = table_end + kChecksumBytes;
   ByteReader t(data + kFileHeaderBytes, size_t(table_end - kFileHeaderBytes));
   for (uint32_t i = 0; i < nchunks; ++i) {
-    t.take(24);  // points, unique points, parts, L
+    t.take(24);                                                      // points, unique points, parts, L
     for (int stream = 0; stream < 3; ++stream) expected += t.u32();  // tree, geometry, duplicate bytes
     t.u32();
   }
@@ -81,8 +81,8 @@ Status read_container(const uint8_t* data, size_t size, FileLayout& L) {
   if (r.failed || size < kFileHeaderBytes + kChecksumBytes) return Status::error("truncated .ptz header");
   if (h.version != kVersionMajor)
     return Status::error("unsupported .ptz version " + std::to_string(h.version) + " (this decoder reads version 1)");
-  uint32_t stored = uint32_t(data[size - 4]) | uint32_t(data[size - 3]) << 8 |
-                    uint32_t(data[size - 2]) << 16 | uint32_t(data[size - 1]) << 24;
+  uint32_t stored = uint32_t(data[size - 4]) | uint32_t(data[size - 3]) << 8 | uint32_t(data[size - 2]) << 16 |
+                    uint32_t(data[size - 1]) << 24;
   if (crc32(data, size - 4) != stored) return checksum_error(data, size, nchunks);
   if (h.bits < kMinBits || h.bits > kMaxBits) return Status::error("corrupt header: bits out of range");
   if (coder > 1) return Status::error("corrupt header: unknown correction coder");

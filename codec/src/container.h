@@ -36,7 +36,7 @@ struct FileLayout {
   Header header;
   uint16_t flags = 0;
   std::vector<ChunkEntry> chunks;
-  size_t payload_offset = 0;   // first byte of chunk 0's tree stream
+  size_t payload_offset = 0;  // first byte of chunk 0's tree stream
 };
 
 void write_container(const Header& header, uint16_t flags, const std::vector<ChunkEntry>& chunks,

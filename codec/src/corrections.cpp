@@ -33,7 +33,10 @@ constexpr int kMaxSquare = kRadialMaxShell * kRadialMaxShell + kRadialMaxShell;
 const std::array<uint8_t, kMaxSquare + 1>& small_sqrt() {
   static const std::array<uint8_t, kMaxSquare + 1> table = [] {
     std::array<uint8_t, kMaxSquare + 1> t{};
-    for (int v = 0, r = 0; v <= kMaxSquare; ++v) { while ((r + 1) * (r + 1) <= v) ++r; t[v] = uint8_t(r); }
+    for (int v = 0, r = 0; v <= kMaxSquare; ++v) {
+      while ((r + 1) * (r + 1) <= v) ++r;
+      t[v] = uint8_t(r);
+    }
     return t;
   }();
   return table;
@@ -42,7 +45,9 @@ const std::array<uint8_t, kMaxSquare + 1>& small_sqrt() {
 // The column (x, y) of shell r: its vectors' z run over [-b, -a] and [a, b] (one run
 // [-b, b] when a is 0), or none when a > b.  |c|^2 in [lo, hi] is exactly "rounds
 // to r".
-struct Column { int a, b; };
+struct Column {
+  int a, b;
+};
 Column column(int R, int x, int y) {
   const auto& isqrt = small_sqrt();
   const int lo = R == 0 ? 0 : R * R - R + 1, hi = R * R + R;
@@ -63,7 +68,8 @@ void build(uint32_t r) {
     for (int y = -R; y <= R; ++y) {
       const auto [a, b] = column(R, x, y);
       if (a > b) continue;
-      for (int z = -b; z <= -a; ++z) if (z != 0) out.push_back({int8_t(x), int8_t(y), int8_t(z)});
+      for (int z = -b; z <= -a; ++z)
+        if (z != 0) out.push_back({int8_t(x), int8_t(y), int8_t(z)});
       if (a == 0) out.push_back({int8_t(x), int8_t(y), 0});
       for (int z = a > 1 ? a : 1; z <= b; ++z) out.push_back({int8_t(x), int8_t(y), int8_t(z)});
     }
@@ -129,7 +135,10 @@ void AxialCoder::encode(RangeEncoder& rc, const CorrectionContext& ctx, Vec3i c)
 void RadialCoder::encode(RangeEncoder& rc, const CorrectionContext& ctx, Vec3i c) {
   uint32_t r = rounded_length(c);
   length_[ctx.predictor][rich_ ? ctx.parent_class : 0].encode(rc, r);
-  if (r > uint32_t(kRadialMaxShell)) { escape_.encode(rc, ctx, c); return; }
+  if (r > uint32_t(kRadialMaxShell)) {
+    escape_.encode(rc, ctx, c);
+    return;
+  }
   rc.encode_uniform(shells::index_of(c, r), shells::size(r));
 }
 

@@ -32,7 +32,9 @@ uint32_t rounded_length(Vec3i c);
 // encoder needs only each vector's place in it and the shell's size, which come
 // from a directory of the shell's columns instead (see corrections.cpp).
 namespace shells {
-struct Entry { int8_t x, y, z; };
+struct Entry {
+  int8_t x, y, z;
+};
 const std::vector<Entry>& shell(uint32_t r);  // r <= kRadialMaxShell
 uint32_t size(uint32_t r);                    // shell(r).size(), without the table
 uint32_t index_of(Vec3i c, uint32_t r);       // c's place in shell(r); c must have rounded length r
@@ -60,7 +62,10 @@ inline uint8_t magnitude_class(Vec3i c) {
 
 // The context frame of the axial coder, shared by its coding and its cost.
 namespace frame {
-struct AxisFrame { int axis[3]; int32_t sign[3]; };
+struct AxisFrame {
+  int axis[3];
+  int32_t sign[3];
+};
 
 constexpr AxisFrame kGridAxes{{0, 1, 2}, {1, 1, 1}};
 
@@ -103,7 +108,9 @@ class AxialCoder {
   explicit AxialCoder(ContextSet c) : rich_(c == ContextSet::rich) {}
   void encode(RangeEncoder& rc, const CorrectionContext& ctx, Vec3i c);
   Vec3i decode(RangeDecoder& rc, const CorrectionContext& ctx);
-  float cost(const CorrectionContext& ctx, Vec3i c) const { return cost(frame_of(ctx), ctx, c); }  // bits encode would take now
+  float cost(const CorrectionContext& ctx, Vec3i c) const {
+    return cost(frame_of(ctx), ctx, c);
+  }  // bits encode would take now
   // The frame this coder uses in `ctx`: the same for every predictor and child of
   // one parent, so the encoder's pricing computes it once per parent.
   frame::AxisFrame frame_of(const CorrectionContext& ctx) const {
@@ -140,7 +147,10 @@ PTZ_ALWAYS_INLINE Vec3i AxialCoder::decode(RangeDecoder& rc, const CorrectionCon
   Vec3i c;
   for (int k = 0; k < 3; ++k) {
     int32_t v = model_[ctx.predictor][k][cls].decode(rc);
-    if (v == INT32_MIN) { rc.invalid = true; v = 0; }
+    if (v == INT32_MIN) {
+      rc.invalid = true;
+      v = 0;
+    }
     frame::component(c, f.axis[k]) = v * f.sign[k];
     sum += frame::magnitude(v);
     cls = rich_ ? magnitude_class(sum) : 0;
@@ -155,8 +165,7 @@ PTZ_ALWAYS_INLINE Vec3i RadialCoder::decode(RangeDecoder& rc, const CorrectionCo
     // A real correction spans at most the 2^21 grid twice over; anything larger is
     // corrupt (and would overflow the squared length below).
     constexpr int32_t kMax = 1 << 23;
-    if (c.x > kMax || c.x < -kMax || c.y > kMax || c.y < -kMax || c.z > kMax || c.z < -kMax ||
-        rounded_length(c) != r) {
+    if (c.x > kMax || c.x < -kMax || c.y > kMax || c.y < -kMax || c.z > kMax || c.z < -kMax || rounded_length(c) != r) {
       rc.invalid = true;
       return Vec3i{};
     }

@@ -31,11 +31,18 @@ class ChunkDecoder {
  public:
   ChunkDecoder(const ChunkEntry& c, const uint8_t* payload, Coder coder, ContextSet contexts, int bits,
                std::vector<uint32_t>& out, size_t out_limit, uint64_t stack_bytes, DecodeStats* stats)
-      : chunk_(c), coder_(coder), maxq_((int64_t(1) << bits) - 1), bits_(bits), out_(out), out_limit_(out_limit),
-        stack_frames_(stack_bytes / sizeof(Frame)), stats_(stats),
+      : chunk_(c),
+        coder_(coder),
+        maxq_((int64_t(1) << bits) - 1),
+        bits_(bits),
+        out_(out),
+        out_limit_(out_limit),
+        stack_frames_(stack_bytes / sizeof(Frame)),
+        stats_(stats),
         tree_(payload, c.tree_bytes),
         geom_(payload + c.tree_bytes, c.geometry_bytes),
-        has_dups_(c.points != c.unique_points), m_(contexts) {
+        has_dups_(c.points != c.unique_points),
+        m_(contexts) {
     // The duplicate stream is empty, and never read, when the chunk has no duplicates.
     if (has_dups_) dup_ = RangeDecoder(payload + c.tree_bytes + c.geometry_bytes, c.duplicate_bytes);
     room_ = out_.capacity() - out_.size();
@@ -94,7 +101,9 @@ class ChunkDecoder {
     if (values > room_) grow_output(out_.size() + values);
     room_ -= values;
     for (uint32_t i = 0; i <= extra; ++i) {
-      out_.push_back(uint32_t(p.x)); out_.push_back(uint32_t(p.y)); out_.push_back(uint32_t(p.z));
+      out_.push_back(uint32_t(p.x));
+      out_.push_back(uint32_t(p.y));
+      out_.push_back(uint32_t(p.z));
     }
     return true;
   }
@@ -169,7 +178,8 @@ class ChunkDecoder {
         // as the walk gets there, rather than up front for the worst case, a tree that
         // is a single path: real trees are far shallower).
         // While the frames move, the old and the new array are both there.
-        if (stack_.size() + grown > stack_frames_) return Status::error("decoding would need more memory than the limit");
+        if (stack_.size() + grown > stack_frames_)
+          return Status::error("decoding would need more memory than the limit");
         stack_.reserve(grown);  // exactly that many (resize alone may take twice the old size)
         stack_.resize(grown);
         frames = stack_.data();
@@ -188,7 +198,12 @@ class ChunkDecoder {
       if (!emit(pos, dup)) return Status::error("corrupt stream: too many duplicate points");
       uint32_t b = uint32_t(symbols_.size());
       if (!read_children(p, tree)) return Status::error("corrupt stream: more children than points");
-      frames[depth++] = {pos, edge, propagate_normal(parent.normal, parent.edge, edge), b, b, uint32_t(symbols_.size()),
+      frames[depth++] = {pos,
+                         edge,
+                         propagate_normal(parent.normal, parent.edge, edge),
+                         b,
+                         b,
+                         uint32_t(symbols_.size()),
                          magnitude_class(c)};
       if (tree.overrun || geom.overrun || dup.overrun) return Status::error("truncated stream");
     }
@@ -230,7 +245,8 @@ Status decode_chunk(const ChunkEntry& c, const uint8_t* payload, const Header& h
 // `no_threads` is set, with nothing decoded, when the threads could not be started:
 // the caller then decodes the chunks one at a time, which needs none.
 Status decode_chunks_in_parallel(const FileLayout& layout, const std::vector<const uint8_t*>& start, size_t first,
-                                 size_t n, int threads, std::vector<uint32_t>& q, DecodeStats* stats, bool& no_threads) {
+                                 size_t n, int threads, std::vector<uint32_t>& q, DecodeStats* stats,
+                                 bool& no_threads) {
   no_threads = false;
   std::vector<std::vector<uint32_t>> parts(n);
   std::vector<Status> status(n, Status::success());
@@ -252,9 +268,7 @@ Status decode_chunks_in_parallel(const FileLayout& layout, const std::vector<con
   } catch (const std::system_error&) {  // a thread that could not start (std::async)
     no_threads = true;
     return Status::success();
-  } catch (const std::exception& e) {
-    return Status::error(std::string("could not decode on threads: ") + e.what());
-  }
+  } catch (const std::exception& e) { return Status::error(std::string("could not decode on threads: ") + e.what()); }
   for (size_t i = 0; i < n; ++i) {
     if (!status[i].ok()) return status[i];
     q.insert(q.end(), parts[i].begin(), parts[i].end());
@@ -333,12 +347,13 @@ Status decode_range(const uint8_t* data, size_t size, const FileLayout& layout, 
   // The output up front, then the child symbols (a byte a vertex, at most, in a
   // vector that may double); the walk's frames are checked as it grows (ChunkDecoder).
   const uint64_t copies = plausible < points ? 2 : 1;
-  if (points > limits.max_memory / 12 / copies || points * 12 * copies + 3 * unique > limits.max_memory)  // unique <= points
+  if (points > limits.max_memory / 12 / copies ||
+      points * 12 * copies + 3 * unique > limits.max_memory)  // unique <= points
     return Status::error("decoding would need more memory than the limit");
   const uint64_t output = points * 12 * copies + 3 * unique;
   q.reserve(size_t(plausible) * 3);
-  if (Status s = decode_chunks(layout, data + layout.payload_offset, first, count, points, unique, output, limits, q,
-                               stats);
+  if (Status s =
+          decode_chunks(layout, data + layout.payload_offset, first, count, points, unique, output, limits, q, stats);
       !s.ok())
     return s;
   out.header = layout.header;

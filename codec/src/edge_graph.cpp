@@ -17,7 +17,9 @@
 namespace ptz {
 namespace {
 
-struct CellSearchLimit { static constexpr size_t kMaxWant = 64; };  // k + 1 the cell search handles
+struct CellSearchLimit {
+  static constexpr size_t kMaxWant = 64;
+};  // k + 1 the cell search handles
 
 struct PointAdaptor {
   const std::vector<Vec3i>& pts;
@@ -26,20 +28,27 @@ struct PointAdaptor {
     const Vec3i& p = pts[i];
     return float(d == 0 ? p.x : d == 1 ? p.y : p.z);
   }
-  template <class BBox> bool kdtree_get_bbox(BBox&) const { return false; }
+  template <class BBox>
+  bool kdtree_get_bbox(BBox&) const {
+    return false;
+  }
 };
-using KdTree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, PointAdaptor>,
-                                                   PointAdaptor, 3, uint32_t>;
+using KdTree =
+    nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, PointAdaptor>, PointAdaptor, 3, uint32_t>;
 
 struct DisjointSets {
   std::vector<uint32_t> up;
   explicit DisjointSets(size_t n) : up(n) { std::iota(up.begin(), up.end(), 0u); }
   uint32_t find(uint32_t v) {
-    while (up[v] != v) { up[v] = up[up[v]]; v = up[v]; }
+    while (up[v] != v) {
+      up[v] = up[up[v]];
+      v = up[v];
+    }
     return v;
   }
   bool unite(uint32_t a, uint32_t b) {
-    a = find(a); b = find(b);
+    a = find(a);
+    b = find(b);
     if (a == b) return false;
     if (a < b) std::swap(a, b);
     up[a] = b;  // the smaller index stays the representative
@@ -76,8 +85,7 @@ struct NearestNeighbours {
 // built once, by the first, and nanoflann's searches only read it.
 class KdSearch {
  public:
-  KdSearch(const std::vector<Vec3i>& pts, int k)
-      : adaptor_{pts}, want_(std::min<size_t>(size_t(k) + 1, pts.size())) {}
+  KdSearch(const std::vector<Vec3i>& pts, int k) : adaptor_{pts}, want_(std::min<size_t>(size_t(k) + 1, pts.size())) {}
   // The k nearest others of point i, in nanoflann's order; returns their count.
   uint8_t query(uint32_t i, int k, uint32_t* out) {
     std::call_once(built_, [this] {
@@ -92,8 +100,10 @@ class KdSearch {
     uint32_t* ip = idx;
     float* dp = dist;
     if (want_ > CellSearchLimit::kMaxWant) {
-      idx_big.resize(want_); dist_big.resize(want_);
-      ip = idx_big.data(); dp = dist_big.data();
+      idx_big.resize(want_);
+      dist_big.resize(want_);
+      ip = idx_big.data();
+      dp = dist_big.data();
     }
     size_t got = tree_->knnSearch(q, want_, ip, dp);
     uint8_t c = 0;
@@ -112,11 +122,11 @@ class KdSearch {
 // The points bucketed into cubic cells of side 2^shift, sorted by cell so that a
 // cell's points, and a run of cells along z, are contiguous.
 struct CellGrid {
-  int shift = 0, field = 0;           // cell side 2^shift; key bits per axis
-  std::vector<uint64_t> cell_key;     // occupied cells in increasing key order
-  std::vector<uint32_t> cell_start;   // their first point in `sorted`; one extra at the end
-  std::vector<uint32_t> sorted;       // point indices by cell
-  std::vector<int32_t> x, y, z;       // coordinates in the same order
+  int shift = 0, field = 0;          // cell side 2^shift; key bits per axis
+  std::vector<uint64_t> cell_key;    // occupied cells in increasing key order
+  std::vector<uint32_t> cell_start;  // their first point in `sorted`; one extra at the end
+  std::vector<uint32_t> sorted;      // point indices by cell
+  std::vector<int32_t> x, y, z;      // coordinates in the same order
 
   // Cell coordinates are offset by kReach so that the cells before the first exist.
   static constexpr int kReach = 2;
@@ -139,27 +149,41 @@ void bucket(const std::vector<Vec3i>& pts, const std::vector<uint32_t>& rank, in
   g.field = bit_length(uint64_t(hi >> shift) + 2 * CellGrid::kReach);
   std::vector<uint64_t> key(n);
   std::vector<uint32_t> idx(n);
-  for (uint32_t i = 0; i < n; ++i) { idx[i] = i; key[i] = g.key_of(pts[i]); }
+  for (uint32_t i = 0; i < n; ++i) {
+    idx[i] = i;
+    key[i] = g.key_of(pts[i]);
+  }
   radix_sort(key, 3 * g.field, &idx);
-  g.cell_key.clear(); g.cell_start.clear();
+  g.cell_key.clear();
+  g.cell_start.clear();
   for (uint32_t i = 0; i < n; ++i)
-    if (i == 0 || key[i] != key[i - 1]) { g.cell_key.push_back(key[i]); g.cell_start.push_back(i); }
+    if (i == 0 || key[i] != key[i - 1]) {
+      g.cell_key.push_back(key[i]);
+      g.cell_start.push_back(i);
+    }
   g.cell_start.push_back(n);
   if (!rank.empty()) {
     auto by_rank = [&](uint32_t a, uint32_t b) { return rank[a] < rank[b]; };
     for (size_t c = 0; c + 1 < g.cell_start.size(); ++c) {
       uint32_t* first = idx.data() + g.cell_start[c];
       uint32_t* last = idx.data() + g.cell_start[c + 1];
-      if (last - first > 16) { std::sort(first, last, by_rank); continue; }
+      if (last - first > 16) {
+        std::sort(first, last, by_rank);
+        continue;
+      }
       for (uint32_t* i = first + 1; i < last; ++i)  // cells are small: insertion
         for (uint32_t* j = i; j > first && by_rank(j[0], j[-1]); --j) std::swap(j[0], j[-1]);
     }
   }
   g.sorted.swap(idx);
-  g.x.resize(n); g.y.resize(n); g.z.resize(n);
+  g.x.resize(n);
+  g.y.resize(n);
+  g.z.resize(n);
   for (uint32_t i = 0; i < n; ++i) {
     const Vec3i& p = pts[g.sorted[i]];
-    g.x[i] = p.x; g.y[i] = p.y; g.z[i] = p.z;
+    g.x[i] = p.x;
+    g.y[i] = p.y;
+    g.z[i] = p.z;
   }
 }
 
@@ -172,7 +196,10 @@ size_t cell_runs(const std::vector<Vec3i>& pts, int shift) {
   Vec3i prev{-1, -1, -1};  // no cell: coordinates are >= 0
   for (const Vec3i& p : pts) {
     const Vec3i c{p.x >> shift, p.y >> shift, p.z >> shift};
-    if (c.x != prev.x || c.y != prev.y || c.z != prev.z) { ++runs; prev = c; }
+    if (c.x != prev.x || c.y != prev.y || c.z != prev.z) {
+      ++runs;
+      prev = c;
+    }
   }
   return runs;
 }
@@ -182,7 +209,10 @@ size_t cell_runs(const std::vector<Vec3i>& pts, int shift) {
 // that the block holds few others.  Starts from a surface's density and adjusts.
 void bucket_points(const std::vector<Vec3i>& pts, const std::vector<uint32_t>& rank, int k, CellGrid& g) {
   int32_t lo = INT32_MAX, hi = 0;
-  for (const Vec3i& p : pts) { lo = std::min({lo, p.x, p.y, p.z}); hi = std::max({hi, p.x, p.y, p.z}); }
+  for (const Vec3i& p : pts) {
+    lo = std::min({lo, p.x, p.y, p.z});
+    hi = std::max({hi, p.x, p.y, p.z});
+  }
   const double extent = double(hi - lo) + 1.0;
   // A surface of side `extent` holding n points has spacing extent / sqrt(n).
   const double side = extent * std::sqrt(double(k) / 2.0 / double(pts.size()));
@@ -194,8 +224,16 @@ void bucket_points(const std::vector<Vec3i>& pts, const std::vector<uint32_t>& r
   int moved = 0;  // the direction adjusted in, so that it cannot oscillate
   for (;;) {
     const double per_cell = double(pts.size()) / double(cell_runs(pts, shift));
-    if (per_cell < low && moved >= 0 && shift < 30) { ++shift; moved = 1; continue; }
-    if (per_cell > high && moved <= 0 && shift > min_shift) { --shift; moved = -1; continue; }
+    if (per_cell < low && moved >= 0 && shift < 30) {
+      ++shift;
+      moved = 1;
+      continue;
+    }
+    if (per_cell > high && moved <= 0 && shift > min_shift) {
+      --shift;
+      moved = -1;
+      continue;
+    }
     break;
   }
   bucket(pts, rank, hi, shift, g);
@@ -205,9 +243,9 @@ void bucket_points(const std::vector<Vec3i>& pts, const std::vector<uint32_t>& r
 // a wider block where that may miss one), by exact integer distance, equal
 // distances in cell order (cells in key order, each cell's points in rank order):
 // a point's neighbour set is the same whichever thread finds it.  (Ties used to go
-// to the k-d tree, whose order only the tree knows: on grid data neighbours often tie, and building the tree for them cost a third as
-// much as the whole cell search on igea.)  Points whose nearest may lie beyond the
-// widest block ask KdSearch, built only then.
+// to the k-d tree, whose order only the tree knows: on grid data neighbours often tie, and building the tree for them
+// cost a third as much as the whole cell search on igea.)  Points whose nearest may lie beyond the widest block ask
+// KdSearch, built only then.
 class CellSearch {
  public:
   CellSearch(const std::vector<Vec3i>& pts, const std::vector<uint32_t>& rank, int k, NearestNeighbours& nn)
@@ -219,7 +257,8 @@ class CellSearch {
   // and writes only its own points' rows, so the result does not depend on the
   // split.
   void run(int threads) {
-    parallel_runs(g_.cell_key.size(), threads, 4096, [this](size_t first, size_t last) { Worker(*this).run(first, last); });
+    parallel_runs(g_.cell_key.size(), threads, 4096,
+                  [this](size_t first, size_t last) { Worker(*this).run(first, last); });
   }
 
   static constexpr size_t kMaxWant = CellSearchLimit::kMaxWant;
@@ -229,14 +268,20 @@ class CellSearch {
  private:
   // A run of `sorted`: a column of cells along z, dx and dy cells from the point's
   // own (0 and 0 where the block may wrap round the key's fields: no bound).
-  struct Range { uint32_t begin, end; int8_t dx = 0, dy = 0; };
+  struct Range {
+    uint32_t begin, end;
+    int8_t dx = 0, dy = 0;
+  };
   // A wider block's runs, kept for the next point of the same cell.
   struct WideBlock {
     uint64_t key = UINT64_MAX;  // the cell it was gathered around
     std::vector<Range> runs;
     size_t points = 0;
   };
-  struct BlockCell { uint32_t begin, end; int8_t dx, dy, dz; };  // points of a cell of a block, and where
+  struct BlockCell {
+    uint32_t begin, end;
+    int8_t dx, dy, dz;
+  };  // points of a cell of a block, and where
   // The cells of the 5x5x5 block's outer shell, kept for the next point of the same cell.
   struct Shell {
     uint64_t key = UINT64_MAX;  // the cell it was gathered around
@@ -292,8 +337,8 @@ class CellSearch {
     size_t cursor_[9];
     BlockCell cells_[27];
     size_t cell_count_ = 0, near_count_ = 0;  // near: the point's own cell and those across its faces
-    Shell shell_;        // reach 2
-    WideBlock wide_[2];  // reach 4 and 8
+    Shell shell_;                             // reach 2
+    WideBlock wide_[2];                       // reach 4 and 8
   };
 
   // The distance along one axis from coordinate v to the nearest face of the slab
@@ -345,8 +390,8 @@ class CellSearch {
   // list's test, so the list is the same.  `seeded`: the list starts as `out` holds
   // it (the 3x3x3 block's, before its shell), else empty.
   template <size_t W>
-  void nearest(const BlockCell* cells, size_t count, size_t near, int32_t px, int32_t py, int32_t pz,
-               uint64_t* out, bool seeded) const {
+  void nearest(const BlockCell* cells, size_t count, size_t near, int32_t px, int32_t py, int32_t pz, uint64_t* out,
+               bool seeded) const {
     const size_t want = W ? W : size_t(k_) + 1;
     uint64_t top[W ? W : kMaxWant];
     for (size_t j = 0; j < want; ++j) top[j] = seeded ? out[j] : UINT64_MAX;
@@ -399,7 +444,10 @@ class CellSearch {
           auto end = std::upper_bound(at, at + std::min<int64_t>(width, g_.cell_key.end() - at), first + width - 1);
           if (at == end) continue;
           Range r{g_.cell_start[at - g_.cell_key.begin()], g_.cell_start[end - g_.cell_key.begin()]};
-          if (bounded) { r.dx = int8_t(dx); r.dy = int8_t(dy); }
+          if (bounded) {
+            r.dx = int8_t(dx);
+            r.dy = int8_t(dy);
+          }
           out.runs.push_back(r);
           out.points += r.end - r.begin;
         }
@@ -437,11 +485,11 @@ class CellSearch {
   // each graph size the encoder builds (kGraphNeighbours[I] + 1 each), and with the
   // general loop for any other k.
   template <class Cells, size_t... I>
-  void nearest_any(std::index_sequence<I...>, size_t want, const Cells* cells, size_t count, size_t near,
-                   int32_t px, int32_t py, int32_t pz, uint64_t* top, bool seeded) const {
+  void nearest_any(std::index_sequence<I...>, size_t want, const Cells* cells, size_t count, size_t near, int32_t px,
+                   int32_t py, int32_t pz, uint64_t* top, bool seeded) const {
     constexpr size_t kFixed[] = {size_t(kGraphNeighbours[I]) + 1 ...};
-    const bool fixed = ((want == kFixed[I] && (nearest<kFixed[I]>(cells, count, near, px, py, pz, top, seeded), true)) ||
-                        ...);
+    const bool fixed =
+        ((want == kFixed[I] && (nearest<kFixed[I]>(cells, count, near, px, py, pz, top, seeded), true)) || ...);
     if (!fixed) nearest<0>(cells, count, near, px, py, pz, top, seeded);
   }
 
@@ -449,8 +497,8 @@ class CellSearch {
   // `reach` around point s.
   // `seeded`: `top` holds the list of the block one smaller, and `cells` are the rest.
   template <class Cells>
-  Outcome search(uint32_t s, const Cells* cells, size_t count, size_t near, int reach, uint64_t* top,
-                 size_t& got, bool seeded = false) const {
+  Outcome search(uint32_t s, const Cells* cells, size_t count, size_t near, int reach, uint64_t* top, size_t& got,
+                 bool seeded = false) const {
     const int32_t px = g_.x[s], py = g_.y[s], pz = g_.z[s];
     const size_t want = size_t(k_) + 1;  // one more than kept: all of the k nearest are then provably in the block
     nearest_any(std::make_index_sequence<kGraphSizes>{}, want, cells, count, near, px, py, pz, top, seeded);
@@ -469,8 +517,7 @@ class CellSearch {
   // others searched afresh); a point that far from the rest asks the k-d tree, and
   // so does one whose 9- or 17-cell block is crowded (a lone point beside a dense
   // cluster), so that no point scans more than kMaxScanned others there.
-  void search_point(uint32_t s, const BlockCell* cells, size_t cell_count, size_t near, Shell& shell,
-                    WideBlock* wide) {
+  void search_point(uint32_t s, const BlockCell* cells, size_t cell_count, size_t near, Shell& shell, WideBlock* wide) {
     uint64_t top[kMaxWant];
     size_t got = 0;
     Outcome o = search(s, cells, cell_count, near, 1, top, got);
@@ -486,7 +533,10 @@ class CellSearch {
     }
     const uint32_t i = g_.sorted[s];
     uint32_t* out = nn_.index.data() + size_t(i) * size_t(k_);
-    if (o != Outcome::found) { nn_.count[i] = kd_.query(i, k_, out); return; }
+    if (o != Outcome::found) {
+      nn_.count[i] = kd_.query(i, k_, out);
+      return;
+    }
     const size_t keep = std::min(got, size_t(k_));
     for (size_t j = 0; j < keep; ++j) out[j] = g_.sorted[uint32_t(top[j])];
     nn_.count[i] = uint8_t(keep);
@@ -525,8 +575,8 @@ void sort_rows(const std::vector<Vec3i>& pts, EdgeGraph& g, std::vector<uint32_t
 // `length` receives each entry's squared length (stored_length).  The neighbour
 // lists are freed before the lengths are allocated: at a million points the two
 // together would be the encoder's peak.
-void symmetric_rows(const std::vector<Vec3i>& pts, NearestNeighbours&& nn, EdgeGraph& g,
-                    std::vector<uint32_t>& length, int threads) {
+void symmetric_rows(const std::vector<Vec3i>& pts, NearestNeighbours&& nn, EdgeGraph& g, std::vector<uint32_t>& length,
+                    int threads) {
   const uint32_t n = uint32_t(pts.size());
   const size_t k = size_t(nn.k);
   // i -> j is kept at i always, and mirrored at j unless j lists i itself.  Row i
@@ -575,7 +625,10 @@ void symmetric_rows(const std::vector<Vec3i>& pts, NearestNeighbours&& nn, EdgeG
 
 void sort_rows(const std::vector<Vec3i>& pts, EdgeGraph& g, std::vector<uint32_t>& length, uint32_t first,
                uint32_t last) {
-  struct Entry { int64_t length; uint32_t w; };
+  struct Entry {
+    int64_t length;
+    uint32_t w;
+  };
   std::vector<Entry> row;
   for (uint32_t v = first; v < last; ++v) {
     const uint32_t begin = g.offsets[v], end = g.offsets[v + 1];
@@ -609,8 +662,8 @@ void sort_rows(const std::vector<Vec3i>& pts, EdgeGraph& g, std::vector<uint32_t
 // joining all 134,345 points, and on the Kinect frame 13 against 28-40 ms
 // (interleaved runs).
 template <class Limit>
-size_t bottlenecks(const std::vector<Vec3i>& pts, const EdgeGraph& g, const std::vector<uint32_t>& length,
-                   Limit limit, DisjointSets& sets, std::vector<int64_t>& longest) {
+size_t bottlenecks(const std::vector<Vec3i>& pts, const EdgeGraph& g, const std::vector<uint32_t>& length, Limit limit,
+                   DisjointSets& sets, std::vector<int64_t>& longest) {
   const uint32_t n = uint32_t(pts.size());
   size_t count = n;
   for (uint32_t v = 0; v < n; ++v) {  // each edge from its smaller end
@@ -625,7 +678,10 @@ size_t bottlenecks(const std::vector<Vec3i>& pts, const EdgeGraph& g, const std:
     longest[sets.find(0)] = limit(0);
     return count;
   }
-  struct Crossing { int64_t length; uint32_t a, b; };
+  struct Crossing {
+    int64_t length;
+    uint32_t a, b;
+  };
   std::vector<Crossing> crossing;
   for (uint32_t v = 0; v < n; ++v) {
     const int64_t t = limit(v);
@@ -663,7 +719,9 @@ void part_bounds(const std::vector<Vec3i>& pts, const EdgeGraph& g, const std::v
       nearest[v] = exact_length(length[i], pts[g.adjacency[i]], pts[v]);
       t = std::max(t, nearest[v]);
     }
-  if (bottlenecks(pts, g, length, [t](uint32_t) { return t; }, sets, longest) == 1) return;  // one part: its t is t
+  if (bottlenecks(
+          pts, g, length, [t](uint32_t) { return t; }, sets, longest) == 1)
+    return;                        // one part: its t is t
   std::vector<int64_t> own(n, 0);  // each part's longest nearest-neighbour edge, by representative
   for (uint32_t v = 0; v < n; ++v) own[sets.find(v)] = std::max(own[sets.find(v)], nearest[v]);
   bool all_t = true;
@@ -672,7 +730,8 @@ void part_bounds(const std::vector<Vec3i>& pts, const EdgeGraph& g, const std::v
   for (uint32_t v = 0; v < n; ++v) nearest[v] = own[sets.find(v)];  // reused: each point's part's t
   sets = DisjointSets(n);
   std::fill(longest.begin(), longest.end(), 0);
-  bottlenecks(pts, g, length, [&](uint32_t v) { return nearest[v]; }, sets, longest);
+  bottlenecks(
+      pts, g, length, [&](uint32_t v) { return nearest[v]; }, sets, longest);
 }
 
 }  // namespace

@@ -26,7 +26,7 @@ namespace {
 
 // The unique grid points and how many extra copies of each the input held.
 struct UniquePoints {
-  std::vector<Vec3i> points;   // sorted by (x, y, z)
+  std::vector<Vec3i> points;  // sorted by (x, y, z)
   std::vector<uint32_t> extra;
   bool has_duplicates = false;  // some extra is non-zero
 };
@@ -43,7 +43,10 @@ UniquePoints merge_duplicates(const std::vector<uint32_t>& q, int bits) {
   u.extra.reserve(n);
   const uint64_t mask = (uint64_t(1) << bits) - 1;
   for (size_t i = 0; i < n; ++i) {
-    if (i > 0 && keys[i] == keys[i - 1]) { ++u.extra.back(); continue; }
+    if (i > 0 && keys[i] == keys[i - 1]) {
+      ++u.extra.back();
+      continue;
+    }
     u.points.push_back({int32_t(keys[i] >> (2 * bits)), int32_t((keys[i] >> bits) & mask), int32_t(keys[i] & mask)});
     u.extra.push_back(0);
   }
@@ -111,11 +114,11 @@ UniquePoints in_morton_order(UniquePoints u, int bits, std::vector<uint32_t>& ra
 // only), so they are computed once; the predictors are chosen per candidate.
 struct Plan {
   std::vector<uint32_t> parent;
-  std::vector<Vec3i> edge;            // vertex - parent (0 at a root)
-  std::vector<Vec3d> normal;          // the propagated normal estimate
+  std::vector<Vec3i> edge;    // vertex - parent (0 at a root)
+  std::vector<Vec3d> normal;  // the propagated normal estimate
   std::vector<uint8_t> is_root;
   std::vector<uint32_t> child_offsets, children;  // children in the order the forest took them
-  std::vector<uint32_t> roots;        // one per part, in coding order
+  std::vector<uint32_t> roots;                    // one per part, in coding order
 };
 
 // Step 4a: edges and normals, as the tree computed them (parents first, with the
@@ -144,8 +147,11 @@ void child_lists(const SpanningForest& f, const std::vector<uint32_t>& roots, Pl
 
 void encode_root(RangeEncoder& rc, Vec3i p, int bits) {
   for (int32_t c : {p.x, p.y, p.z}) {
-    if (bits > 16) { rc.encode_direct(uint32_t(c) >> 16, bits - 16); rc.encode_direct(uint32_t(c) & 0xFFFF, 16); }
-    else rc.encode_direct(uint32_t(c), bits);
+    if (bits > 16) {
+      rc.encode_direct(uint32_t(c) >> 16, bits - 16);
+      rc.encode_direct(uint32_t(c) & 0xFFFF, 16);
+    } else
+      rc.encode_direct(uint32_t(c), bits);
   }
 }
 
@@ -175,11 +181,16 @@ constexpr size_t kMaxListPriced = 16;  // longer lists (rare) keep their per-chi
 class StreamWriter {
  public:
   StreamWriter(const UniquePoints& u, const Plan& plan, int bits, Candidate& cand)
-      : u_(u), plan_(plan), bits_(bits), cand_(with_streams(cand, u.points.size())),
+      : u_(u),
+        plan_(plan),
+        bits_(bits),
+        cand_(with_streams(cand, u.points.size())),
         m_(std::make_unique<ChunkModels>(cand.contexts)),
         radial_(cand.coder == Coder::radial),
         has_dups_(u.has_duplicates),
-        predictor_(u.points.size(), kBase), cls_(u.points.size(), 0), correction_(u.points.size()) {}
+        predictor_(u.points.size(), kBase),
+        cls_(u.points.size(), 0),
+        correction_(u.points.size()) {}
   StreamWriter(const StreamWriter&) = delete;
   StreamWriter& operator=(const StreamWriter&) = delete;
 
@@ -227,16 +238,20 @@ class StreamWriter {
   void write_position(uint32_t v) {
     if (plan_.is_root[v]) {
       const Vec3i p = u_.points[v];
-      if (first_root_) encode_root(geom_, p, bits_);
-      else for (int a = 0; a < 3; ++a) m_->root_delta[a].encode(geom_, (&p.x)[a] - (&prev_root_.x)[a]);
+      if (first_root_)
+        encode_root(geom_, p, bits_);
+      else
+        for (int a = 0; a < 3; ++a) m_->root_delta[a].encode(geom_, (&p.x)[a] - (&prev_root_.x)[a]);
       first_root_ = false;
       prev_root_ = p;
       return;
     }
     const uint32_t up = plan_.parent[v];
     const CorrectionContext ctx{Predictor(predictor_[v]), plan_.normal[up], plan_.edge[up], cls_[up]};
-    if (radial_) m_->radial.encode(geom_, ctx, correction_[v]);
-    else m_->axial.encode(geom_, ctx, correction_[v]);
+    if (radial_)
+      m_->radial.encode(geom_, ctx, correction_[v]);
+    else
+      m_->axial.encode(geom_, ctx, correction_[v]);
     cls_[v] = magnitude_class(correction_[v]);
   }
 
@@ -275,7 +290,10 @@ class StreamWriter {
         const CostCutoff cut = lone ? CostCutoff{first[p], then_end[p], best_bits} : CostCutoff{};
         corr_bits_[i][p] = radial_ ? m_->radial.cost(f, ctx, c, cut) : m_->axial.cost(f, ctx, c, cut);
         const float b = corr_bits_[i][p] + first[p] + then_end[p];
-        if (b < best_bits) { best_bits = b; best = p; }
+        if (b < best_bits) {
+          best_bits = b;
+          best = p;
+        }
       }
       predictor_[kids_[i]] = best;
     }
@@ -298,7 +316,10 @@ class StreamWriter {
         predictor_[w] = p;
         const float b = corr_bits_[i][p] + list_bits(own);
         predictor_[w] = keep;
-        if (b < best_bits) { best_bits = b; best = p; }
+        if (b < best_bits) {
+          best_bits = b;
+          best = p;
+        }
       }
       predictor_[w] = best;
     }
@@ -312,7 +333,10 @@ class StreamWriter {
     std::sort(sorted, sorted + k);
     float bits = 0;
     uint8_t prev = kListStart;
-    for (size_t i = 0; i < k; ++i) { bits += m_->symbols.cost(own, prev, sorted[i]); prev = sorted[i]; }
+    for (size_t i = 0; i < k; ++i) {
+      bits += m_->symbols.cost(own, prev, sorted[i]);
+      prev = sorted[i];
+    }
     return bits + m_->symbols.cost(own, prev, kTerminator);
   }
 
@@ -342,7 +366,7 @@ class StreamWriter {
   const bool radial_, has_dups_;
   std::vector<uint8_t> predictor_, cls_;
   std::vector<Vec3i> correction_;
-  std::vector<uint32_t> kids_;                           // the current vertex's children
+  std::vector<uint32_t> kids_;                             // the current vertex's children
   std::vector<std::array<float, kPredictors>> corr_bits_;  // per child and predictor
   uint32_t prev_extra_ = 0;
   Vec3i prev_root_{};
@@ -374,7 +398,8 @@ std::vector<Candidate> write_candidates(const UniquePoints& u, const Plan& plan,
   std::vector<Candidate> all;
   for (Coder c : {Coder::axial, Coder::radial})
     for (ContextSet cs : {ContextSet::simple, ContextSet::rich})
-      if ((opt.coder == Coder::automatic || opt.coder == c) && (!only || *only == cs)) all.push_back({c, cs, {}, {}, 0});
+      if ((opt.coder == Coder::automatic || opt.coder == c) && (!only || *only == cs))
+        all.push_back({c, cs, {}, {}, 0});
   const size_t n = u.points.size();
   std::vector<std::unique_ptr<StreamWriter>> writers(all.size());
   std::vector<size_t> kept;
@@ -421,10 +446,8 @@ struct NamedTreeCost {
   TreeCost cost;
 };
 const NamedTreeCost kTreeCostList[kTreeCosts] = {
-    {"paper", {kLateralPenalty12, 0.0}},
-    {"paper+base", {kLateralPenalty12, 0.5}},
-    {"lateral-2", {2.0, 0.0}},
-    {"lateral-3.5", {3.5, 0.0}},
+    {"paper", {kLateralPenalty12, 0.0}}, {"paper+base", {kLateralPenalty12, 0.5}},
+    {"lateral-2", {2.0, 0.0}},           {"lateral-3.5", {3.5, 0.0}},
     {"rate", {0.0, 0.0, true}},  // the estimated-rate cost (spanning_tree.cpp)
 };
 
@@ -457,8 +480,15 @@ class TreeSearch {
  public:
   TreeSearch(const UniquePoints& u, const std::vector<uint32_t>& rank, const EncodeOptions& opt, int bits,
              const ContextSet* contexts, ChunkCode& out, EncodeStats& st, StageClock& lap)
-      : u_(u), rank_(rank), opt_(opt), bits_(bits), contexts_(contexts), costs_(tree_costs(opt.effort, bits)),
-        out_(out), st_(st), lap_(lap) {}
+      : u_(u),
+        rank_(rank),
+        opt_(opt),
+        bits_(bits),
+        contexts_(contexts),
+        costs_(tree_costs(opt.effort, bits)),
+        out_(out),
+        st_(st),
+        lap_(lap) {}
 
   // Effort 1: the paper's tree on the graph of kGraphNeighbours[0].  Effort 2: the
   // paper's tree on every graph size picks the graph, then every other cost is tried
@@ -582,7 +612,11 @@ std::vector<UniquePoints> split_into_slabs(const UniquePoints& u, size_t count, 
   std::vector<uint64_t> below(size_t(1) << bits, 0);  // points with each coordinate, then below it
   for (const Vec3i& p : u.points) ++below[size_t((&p.x)[axis])];
   uint64_t sum = 0;
-  for (uint64_t& b : below) { const uint64_t here = b; b = sum; sum += here; }
+  for (uint64_t& b : below) {
+    const uint64_t here = b;
+    b = sum;
+    sum += here;
+  }
   const uint64_t n = u.points.size();
   std::vector<int32_t> cut;  // first coordinate of slabs 1 .. count - 1
   for (size_t k = 1, v = 0; k < count; ++k) {
@@ -657,8 +691,8 @@ Status encode_cloud(const double* xyz, size_t count, const EncodeOptions& opt, s
     // the coder and context set (the header holds one for the file); the others
     // follow it, on the free cores, one thread each.
     // At most kMaxChunks, the most a decoder accepts (a tiny chunk_points would ask for more).
-    const size_t count = size_t(std::min<uint64_t>((n + per_chunk - 1) / per_chunk, kMaxChunks));
-    std::vector<UniquePoints> slabs = split_into_slabs(u, count, grid.bits);
+    const size_t slab_count = size_t(std::min<uint64_t>((n + per_chunk - 1) / per_chunk, kMaxChunks));
+    std::vector<UniquePoints> slabs = split_into_slabs(u, slab_count, grid.bits);
     u = UniquePoints{};
     codes.resize(slabs.size());
     chunk_stats.resize(slabs.size());

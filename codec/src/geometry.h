@@ -25,8 +25,12 @@
 
 namespace ptz {
 
-struct Vec3i { int32_t x = 0, y = 0, z = 0; };
-struct Vec3d { double x = 0, y = 0, z = 0; };
+struct Vec3i {
+  int32_t x = 0, y = 0, z = 0;
+};
+struct Vec3d {
+  double x = 0, y = 0, z = 0;
+};
 
 inline Vec3i operator+(Vec3i a, Vec3i b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
 inline Vec3i operator-(Vec3i a, Vec3i b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }

@@ -26,12 +26,11 @@ PTZ_ALWAYS_INLINE Vec3d normalized_or_zero(double x, double y, double z) {
 
 // A unit vector orthogonal to e (e != 0): e crossed with the axis it is least aligned with.
 PTZ_INLINE Vec3d perpendicular(Vec3i e) {
-  int64_t ax = e.x < 0 ? -int64_t(e.x) : e.x, ay = e.y < 0 ? -int64_t(e.y) : e.y,
-          az = e.z < 0 ? -int64_t(e.z) : e.z;
+  int64_t ax = e.x < 0 ? -int64_t(e.x) : e.x, ay = e.y < 0 ? -int64_t(e.y) : e.y, az = e.z < 0 ? -int64_t(e.z) : e.z;
   double x = e.x, y = e.y, z = e.z;
-  if (ax <= ay && ax <= az) return normalized_or_zero(0, z, -y);   // e x (1,0,0)
-  if (ay <= az) return normalized_or_zero(-z, 0, x);               // e x (0,1,0)
-  return normalized_or_zero(y, -x, 0);                             // e x (0,0,1)
+  if (ax <= ay && ax <= az) return normalized_or_zero(0, z, -y);  // e x (1,0,0)
+  if (ay <= az) return normalized_or_zero(-z, 0, x);              // e x (0,1,0)
+  return normalized_or_zero(y, -x, 0);                            // e x (0,0,1)
 }
 
 PTZ_ALWAYS_INLINE bool at_least_30_degrees(Vec3i a, Vec3i b) {
@@ -60,7 +59,11 @@ PTZ_ALWAYS_INLINE Vec3d propagate_normal(const Vec3d& n, Vec3i dp, Vec3i d) {
     double cx = double(int64_t(dp.y) * d.z - int64_t(dp.z) * d.y);
     double cy = double(int64_t(dp.z) * d.x - int64_t(dp.x) * d.z);
     double cz = double(int64_t(dp.x) * d.y - int64_t(dp.y) * d.x);
-    if (cx * n.x + cy * n.y + cz * n.z < 0) { cx = -cx; cy = -cy; cz = -cz; }
+    if (cx * n.x + cy * n.y + cz * n.z < 0) {
+      cx = -cx;
+      cy = -cy;
+      cz = -cz;
+    }
     Vec3d r = normalized_or_zero(cx, cy, cz);
     if (r.x != 0 || r.y != 0 || r.z != 0) return r;
   }

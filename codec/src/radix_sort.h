@@ -23,7 +23,11 @@ inline void radix_sort(std::vector<uint64_t>& keys, int key_bits, std::vector<ui
     std::fill(count.begin(), count.end(), 0);
     for (uint64_t k : keys) ++count[(k >> shift) & kMask];
     size_t sum = 0;
-    for (size_t& c : count) { const size_t here = c; c = sum; sum += here; }
+    for (size_t& c : count) {
+      const size_t here = c;
+      c = sum;
+      sum += here;
+    }
     for (size_t i = 0; i < n; ++i) {
       const size_t at = count[(keys[i] >> shift) & kMask]++;
       keys2[at] = keys[i];

@@ -23,17 +23,27 @@ struct BitModel {
   PTZ_ALWAYS_INLINE uint32_t p0() const { return (uint32_t(fast) + slow) >> 1; }
   PTZ_ALWAYS_INLINE void update(int bit) {
     if (__builtin_expect(seen == 63, 1)) {  // settled (most decisions of a large cloud): the fixed rates, no look-up
-      if (bit) { fast -= fast >> 4; slow -= slow >> 7; }
-      else { fast += (65536 - fast) >> 4; slow += (65536 - slow) >> 7; }
+      if (bit) {
+        fast -= fast >> 4;
+        slow -= slow >> 7;
+      } else {
+        fast += (65536 - fast) >> 4;
+        slow += (65536 - slow) >> 7;
+      }
       return;
     }
-    static constexpr uint8_t kSlowShift[64] = {
-        1, 2, 2, 3, 3, 3, 3, 4, 4, 4, 4, 4, 4, 4, 4, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 6,
-        6, 6, 6, 6, 6, 6, 6, 6, 6, 6, 6, 6, 6, 6, 6, 6, 6, 6, 6, 6, 6, 6, 6, 6, 6, 6, 6, 6, 6, 6, 6, 7};
+    static constexpr uint8_t kSlowShift[64] = {1, 2, 2, 3, 3, 3, 3, 4, 4, 4, 4, 4, 4, 4, 4, 5, 5, 5, 5, 5, 5, 5,
+                                               5, 5, 5, 5, 5, 5, 5, 5, 5, 6, 6, 6, 6, 6, 6, 6, 6, 6, 6, 6, 6, 6,
+                                               6, 6, 6, 6, 6, 6, 6, 6, 6, 6, 6, 6, 6, 6, 6, 6, 6, 6, 6, 7};
     const int ss = kSlowShift[seen], fs = ss < 4 ? ss : 4;
     ++seen;
-    if (bit) { fast -= fast >> fs; slow -= slow >> ss; }
-    else { fast += (65536 - fast) >> fs; slow += (65536 - slow) >> ss; }
+    if (bit) {
+      fast -= fast >> fs;
+      slow -= slow >> ss;
+    } else {
+      fast += (65536 - fast) >> fs;
+      slow += (65536 - slow) >> ss;
+    }
   }
 };
 
@@ -56,7 +66,12 @@ class RangeEncoder {
 
   void encode_bit(BitModel& m, int bit) {
     uint32_t bound = (range_ >> 16) * m.p0();
-    if (bit) { low_ += bound; range_ -= bound; } else { range_ = bound; }
+    if (bit) {
+      low_ += bound;
+      range_ -= bound;
+    } else {
+      range_ = bound;
+    }
     m.update(bit);
     normalize();
   }
@@ -76,15 +91,25 @@ class RangeEncoder {
     range_ = r;
     normalize();
   }
-  void finish() { for (int i = 0; i < 5; ++i) shift_low(); }
+  void finish() {
+    for (int i = 0; i < 5; ++i) shift_low();
+  }
 
  private:
-  void normalize() { while (range_ < kTop) { range_ <<= 8; shift_low(); } }
+  void normalize() {
+    while (range_ < kTop) {
+      range_ <<= 8;
+      shift_low();
+    }
+  }
   void shift_low() {
     if (uint32_t(low_) < 0xFF000000u || (low_ >> 32) != 0) {
       uint8_t carry = uint8_t(low_ >> 32);
       uint8_t b = cache_;
-      do { out_.push_back(uint8_t(b + carry)); b = 0xFF; } while (--pending_ != 0);
+      do {
+        out_.push_back(uint8_t(b + carry));
+        b = 0xFF;
+      } while (--pending_ != 0);
       cache_ = uint8_t(low_ >> 24);
     }
     ++pending_;
@@ -113,8 +138,14 @@ class RangeDecoder {
     normalize();
     uint32_t bound = (range_ >> 16) * m.p0();
     int bit;
-    if (code_ < bound) { range_ = bound; bit = 0; }
-    else { code_ -= bound; range_ -= bound; bit = 1; }
+    if (code_ < bound) {
+      range_ = bound;
+      bit = 0;
+    } else {
+      code_ -= bound;
+      range_ -= bound;
+      bit = 1;
+    }
     m.update(bit);
     return bit;
   }
@@ -134,13 +165,16 @@ class RangeDecoder {
     normalize();
     uint32_t r = range_ / total;
     uint32_t v = code_ / r;
-    if (v >= total) { v = total - 1; invalid = true; }  // impossible in a valid stream
+    if (v >= total) {
+      v = total - 1;
+      invalid = true;
+    }  // impossible in a valid stream
     code_ -= r * v;
     range_ = r;
     return v;
   }
-  bool overrun = false;   // more bytes were needed than the stream holds
-  bool invalid = false;   // the stream decoded to an impossible value
+  bool overrun = false;  // more bytes were needed than the stream holds
+  bool invalid = false;  // the stream decoded to an impossible value
   bool failed() const { return overrun || invalid; }
 
  private:
@@ -149,7 +183,12 @@ class RangeDecoder {
     overrun = true;
     return 0;
   }
-  PTZ_ALWAYS_INLINE void normalize() { while (range_ < kTop) { range_ <<= 8; code_ = (code_ << 8) | next(); } }
+  PTZ_ALWAYS_INLINE void normalize() {
+    while (range_ < kTop) {
+      range_ <<= 8;
+      code_ = (code_ << 8) | next();
+    }
+  }
   const uint8_t* p_ = nullptr;
   const uint8_t* end_ = nullptr;
   uint32_t code_ = 0;
@@ -187,7 +226,10 @@ class IntModel {
   }
   PTZ_ALWAYS_INLINE int32_t decode(RangeDecoder& rc) {
     uint32_t m = magnitude.decode(rc);
-    if (m > uint32_t(INT32_MAX)) { rc.invalid = true; m = 0; }
+    if (m > uint32_t(INT32_MAX)) {
+      rc.invalid = true;
+      m = 0;
+    }
     if (m && rc.decode_bit(sign)) return -int32_t(m);
     return int32_t(m);
   }
@@ -200,7 +242,7 @@ inline void UIntModel::encode(RangeEncoder& rc, uint32_t v) {
   for (int i = 0; i < k; ++i) rc.encode_bit(length_[i], 1);
   if (k < kMaxLength - 1) rc.encode_bit(length_[k], 0);
   if (k < 2) return;
-  int rest = k - 1;                             // bits below the leading one
+  int rest = k - 1;  // bits below the leading one
   int node = 0;
   int top = rest < 2 ? rest : 2;
   for (int i = 0; i < top; ++i) {
@@ -210,8 +252,11 @@ inline void UIntModel::encode(RangeEncoder& rc, uint32_t v) {
   }
   int low = rest - top;
   uint32_t lowbits = v & ((1u << low) - 1);
-  if (low > 16) { rc.encode_direct(lowbits >> 16, low - 16); rc.encode_direct(lowbits & 0xFFFF, 16); }
-  else rc.encode_direct(lowbits, low);
+  if (low > 16) {
+    rc.encode_direct(lowbits >> 16, low - 16);
+    rc.encode_direct(lowbits & 0xFFFF, 16);
+  } else
+    rc.encode_direct(lowbits, low);
 }
 
 inline float UIntModel::cost(uint32_t v) const {
@@ -251,8 +296,11 @@ PTZ_INLINE uint32_t UIntModel::decode_long(RangeDecoder& rc) {
     node = bit;
   }
   int low = rest - top;
-  if (low > 16) { v = (v << (low - 16)) | rc.decode_direct(low - 16); v = (v << 16) | rc.decode_direct(16); }
-  else v = (v << low) | rc.decode_direct(low);
+  if (low > 16) {
+    v = (v << (low - 16)) | rc.decode_direct(low - 16);
+    v = (v << 16) | rc.decode_direct(16);
+  } else
+    v = (v << low) | rc.decode_direct(low);
   return v;
 }
 

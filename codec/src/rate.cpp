@@ -17,7 +17,7 @@ const float* make_bit_costs() {
   static std::array<float, 2 * 4097> t;
   auto step = [](int i) { return float(-std::log2((std::min(i, 4095) + 0.5) / 4096.0)); };
   for (int j = 0; j <= 4096; ++j) {
-    t[j] = step(j);              // bit 0: j = p0 >> 4 (at most 4095)
+    t[j] = step(j);                // bit 0: j = p0 >> 4 (at most 4095)
     t[4097 + j] = step(4096 - j);  // bit 1: j = (p0 + 15) >> 4
   }
   return t.data();

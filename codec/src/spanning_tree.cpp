@@ -110,8 +110,7 @@ constexpr double kRateLateralBits = 2.0, kRateBaseBits = 2.5;
 
 class EdgeCost {
  public:
-  explicit EdgeCost(const TreeCost& c)
-      : rate_(c.rate), penalty_(c.lateral_penalty), base_factor_(c.base_factor) {
+  explicit EdgeCost(const TreeCost& c) : rate_(c.rate), penalty_(c.lateral_penalty), base_factor_(c.base_factor) {
     for (int m = 0; m < kTable; ++m) {
       root_[m] = std::sqrt(double(m));
       forward_log_[m] = std::log(root_[m] + 1.0);
@@ -173,8 +172,15 @@ class TreeBuilder {
  public:
   TreeBuilder(const std::vector<Vec3i>& pts, const EdgeGraph& g, const TreeCost& cost,
               const std::vector<uint32_t>& rank, SpanningForest& f)
-      : cost_(cost), pts_(pts), g_(g), rank_(rank), f_(f), edge_(f.edge), normal_(f.normal),
-        best_(pts.size(), INFINITY), parent_of_(pts.size(), kNoParent) {
+      : cost_(cost),
+        pts_(pts),
+        g_(g),
+        rank_(rank),
+        f_(f),
+        edge_(f.edge),
+        normal_(f.normal),
+        best_(pts.size(), INFINITY),
+        parent_of_(pts.size(), kNoParent) {
     edge_.assign(pts.size(), Vec3i{});
     normal_.assign(pts.size(), kRootNormal);
   }
@@ -225,7 +231,11 @@ class TreeBuilder {
         offer_[offered++] = w;
       }
       const uint32_t r = rank_[w];
-      if (c < best_cost || (c == best_cost && r < best_rank)) { best_cost = c; best = w; best_rank = r; }
+      if (c < best_cost || (c == best_cost && r < best_rank)) {
+        best_cost = c;
+        best = w;
+        best_rank = r;
+      }
     }
     for (size_t j = 0; j < offered; ++j)
       if (offer_[j] != best) heap_.push(queue_key(best_[offer_[j]], rank_[offer_[j]], offer_[j]));
@@ -240,7 +250,10 @@ class TreeBuilder {
   bool pop(uint32_t& out) {
     while (!heap_.empty()) {
       const QueueKey k = heap_.pop();
-      if (live(k)) { out = key_vertex(k); return true; }  // else stale or in the tree
+      if (live(k)) {
+        out = key_vertex(k);
+        return true;
+      }  // else stale or in the tree
     }
     return false;
   }
@@ -253,11 +266,11 @@ class TreeBuilder {
   const EdgeGraph& g_;
   const std::vector<uint32_t>& rank_;
   SpanningForest& f_;
-  std::vector<Vec3i>& edge_;    // the forest's
+  std::vector<Vec3i>& edge_;  // the forest's
   std::vector<Vec3d>& normal_;
-  std::vector<double> best_;  // cheapest offer so far, or kInTree
+  std::vector<double> best_;         // cheapest offer so far, or kInTree
   std::vector<uint32_t> parent_of_;  // the vertex that made that offer
-  size_t frontier_ = 0;  // vertices with an offer, not yet in the tree
+  size_t frontier_ = 0;              // vertices with an offer, not yet in the tree
   CandidateHeap heap_;
   std::vector<uint32_t> offer_;  // the vertices offered by one add()
 };

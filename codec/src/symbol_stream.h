@@ -41,7 +41,9 @@ class SymbolCoder {
   }
 
  private:
-  struct Ctx { BitModel terminal, high, low[2]; };
+  struct Ctx {
+    BitModel terminal, high, low[2];
+  };
   Ctx ctx_[2][5];  // [predicted forward][previous symbol or list start]
 };
 

@@ -117,8 +117,9 @@ void read_any(const std::string& name, const uint8_t* data, size_t size, PointSe
     case Kind::Pts: return read_xyz(text, "pts", out);
     case Kind::Unknown: break;
   }
-  fail("unknown format: content is not PLY, PCD or OFF and the name has no known extension "
-       "(.ply .pcd .off .obj .xyz .pts .txt .csv .asc)");
+  fail(
+      "unknown format: content is not PLY, PCD or OFF and the name has no known extension "
+      "(.ply .pcd .off .obj .xyz .pts .txt .csv .asc)");
 }
 
 // ---------------------------------------------------------------- files
@@ -280,13 +281,9 @@ bool read_points_from_memory(const std::string& name, const uint8_t* data, size_
     }
     read_any(name, data, size, out);
     return true;
-  } catch (const ParseError& e) {
-    error = name + ": " + e.what();
-  } catch (const std::bad_alloc&) {
+  } catch (const ParseError& e) { error = name + ": " + e.what(); } catch (const std::bad_alloc&) {
     error = name + ": out of memory";
-  } catch (const std::exception& e) {
-    error = name + ": internal error: " + e.what();
-  } catch (...) {
+  } catch (const std::exception& e) { error = name + ": internal error: " + e.what(); } catch (...) {
     error = name + ": internal error";
   }
   out = PointSet();
@@ -331,9 +328,7 @@ bool write_ply(const std::string& path, const double* xyz, size_t count, double 
   }
   try {
     return write_ply_file(path, xyz, count, tolerance, error);
-  } catch (const std::exception& e) {
-    error = path + ": " + e.what();
-  } catch (...) {
+  } catch (const std::exception& e) { error = path + ": " + e.what(); } catch (...) {
     error = path + ": internal error";
   }
   return false;

@@ -9,11 +9,11 @@
 namespace ptz::io {
 
 struct PointSet {
-  std::vector<double> xyz;     // interleaved x,y,z of the valid points
-  uint64_t dropped = 0;        // points dropped because a coordinate was NaN or infinite
-  std::string format;          // "ply-ascii", "ply-binary_little_endian", "ply-binary_big_endian",
-                               // "pcd-ascii", "pcd-binary", "pcd-binary_compressed",
-                               // "xyz", "pts", "obj", "off"
+  std::vector<double> xyz;  // interleaved x,y,z of the valid points
+  uint64_t dropped = 0;     // points dropped because a coordinate was NaN or infinite
+  std::string format;       // "ply-ascii", "ply-binary_little_endian", "ply-binary_big_endian",
+                            // "pcd-ascii", "pcd-binary", "pcd-binary_compressed",
+                            // "xyz", "pts", "obj", "off"
   size_t size() const { return xyz.size() / 3; }
 };
 

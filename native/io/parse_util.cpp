@@ -102,18 +102,23 @@ bool Tokens::empty() {
 void parse_xyz_columns(Tokens& tokens, size_t line, double xyz[3]) {
   for (int i = 0; i < 3; ++i) {
     std::string_view tok;
-    if (!tokens.next(tok))
-      fail_at(line, "expected 3 numbers (x y z) but found " + std::to_string(i));
+    if (!tokens.next(tok)) fail_at(line, "expected 3 numbers (x y z) but found " + std::to_string(i));
     if (!parse_double(tok, xyz[i])) fail_at(line, quote(tok) + " is not a number");
   }
 }
 
 size_t scalar_size(Scalar type) {
   switch (type) {
-    case Scalar::I8: case Scalar::U8: return 1;
-    case Scalar::I16: case Scalar::U16: return 2;
-    case Scalar::I32: case Scalar::U32: case Scalar::F32: return 4;
-    case Scalar::I64: case Scalar::U64: case Scalar::F64: return 8;
+    case Scalar::I8:
+    case Scalar::U8: return 1;
+    case Scalar::I16:
+    case Scalar::U16: return 2;
+    case Scalar::I32:
+    case Scalar::U32:
+    case Scalar::F32: return 4;
+    case Scalar::I64:
+    case Scalar::U64:
+    case Scalar::F64: return 8;
   }
   return 0;
 }

@@ -58,7 +58,7 @@ class LineReader {
       : pos_(begin), end_(end), next_number_(first_line_number) {}
   bool next(std::string_view& line);
   size_t line_number() const { return next_number_ - 1; }  // of the line last returned
-  const char* position() const { return pos_; }             // start of the next line
+  const char* position() const { return pos_; }            // start of the next line
   size_t remaining() const { return static_cast<size_t>(end_ - pos_); }
 
  private:

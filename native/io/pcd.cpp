@@ -151,7 +151,8 @@ void build_fields(const RawHeader& raw, PcdHeader& h) {
     f.size = sizes[i];
     f.type = field_type(types[i], f.size, f.name, line);
     f.count = counts[i];
-    if (f.count == 0 || f.count > kMaxPointSize) fail_at(line, "field " + quote(f.name) + " has COUNT " + std::to_string(f.count));
+    if (f.count == 0 || f.count > kMaxPointSize)
+      fail_at(line, "field " + quote(f.name) + " has COUNT " + std::to_string(f.count));
     f.offset = h.point_size;
     f.column = h.values_per_point;
     h.point_size += f.size * f.count;
@@ -217,8 +218,8 @@ PcdHeader parse_header(const uint8_t* data, size_t size) {
 // ---------------------------------------------------------------- bodies
 
 [[noreturn]] void fail_truncated(const PcdHeader& h, uint64_t points_read) {
-  fail_at(h.count_line, "POINTS " + std::to_string(h.points) + " but file ends after " + std::to_string(points_read) +
-                            " points");
+  fail_at(h.count_line,
+          "POINTS " + std::to_string(h.points) + " but file ends after " + std::to_string(points_read) + " points");
 }
 
 void read_ascii(const PcdHeader& h, LineReader& lines, PointSet& out) {
@@ -250,7 +251,8 @@ void read_strided(const PcdHeader& h, const uint8_t* const base[3], const uint64
   Scalar type[3] = {h.axis(0).type, h.axis(1).type, h.axis(2).type};
   for (uint64_t i = 0; i < h.points; ++i) {
     add_point(out, load_scalar(base[0] + i * stride[0], type[0], false),
-              load_scalar(base[1] + i * stride[1], type[1], false), load_scalar(base[2] + i * stride[2], type[2], false));
+              load_scalar(base[1] + i * stride[1], type[1], false),
+              load_scalar(base[2] + i * stride[2], type[2], false));
   }
 }
 
@@ -278,8 +280,9 @@ void read_compressed(const PcdHeader& h, const uint8_t* body, uint64_t available
   if (unpacked == 0) return;
   // An LZF back-reference expands 3 bytes into at most 264: a larger claim is
   // corrupt, and rejecting it bounds the allocation below by the file size.
-  if (unpacked > packed * 88) fail("uncompressed size " + std::to_string(unpacked) + " is impossible for " +
-                                   std::to_string(packed) + " bytes of LZF data");
+  if (unpacked > packed * 88)
+    fail("uncompressed size " + std::to_string(unpacked) + " is impossible for " + std::to_string(packed) +
+         " bytes of LZF data");
   // Not a vector: zero-filling megabytes that LZF overwrites anyway costs as much as decompressing.
   std::unique_ptr<uint8_t[]> raw(new uint8_t[static_cast<size_t>(unpacked)]);
   unsigned got = lzf_decompress(body + 8, static_cast<unsigned>(packed), raw.get(), static_cast<unsigned>(unpacked));
@@ -303,12 +306,8 @@ void read_pcd(const uint8_t* data, size_t size, PointSet& out) {
       LineReader lines(text + h.body_offset, text + size, h.body_line);
       return read_ascii(h, lines, out);
     }
-    case PcdData::Binary:
-      out.format = "pcd-binary";
-      return read_binary(h, body, available, out);
-    case PcdData::Compressed:
-      out.format = "pcd-binary_compressed";
-      return read_compressed(h, body, available, out);
+    case PcdData::Binary: out.format = "pcd-binary"; return read_binary(h, body, available, out);
+    case PcdData::Compressed: out.format = "pcd-binary_compressed"; return read_compressed(h, body, available, out);
   }
 }
 

@@ -41,10 +41,10 @@ bool scalar_from_name(std::string_view name, Scalar& type) {
     const char* name;
     Scalar type;
   } kTypes[] = {
-      {"char", Scalar::I8},    {"int8", Scalar::I8},      {"uchar", Scalar::U8},    {"uint8", Scalar::U8},
-      {"short", Scalar::I16},  {"int16", Scalar::I16},    {"ushort", Scalar::U16},  {"uint16", Scalar::U16},
-      {"int", Scalar::I32},    {"int32", Scalar::I32},    {"uint", Scalar::U32},    {"uint32", Scalar::U32},
-      {"float", Scalar::F32},  {"float32", Scalar::F32},  {"double", Scalar::F64},  {"float64", Scalar::F64},
+      {"char", Scalar::I8},   {"int8", Scalar::I8},     {"uchar", Scalar::U8},   {"uint8", Scalar::U8},
+      {"short", Scalar::I16}, {"int16", Scalar::I16},   {"ushort", Scalar::U16}, {"uint16", Scalar::U16},
+      {"int", Scalar::I32},   {"int32", Scalar::I32},   {"uint", Scalar::U32},   {"uint32", Scalar::U32},
+      {"float", Scalar::F32}, {"float32", Scalar::F32}, {"double", Scalar::F64}, {"float64", Scalar::F64},
   };
   for (const auto& t : kTypes) {
     if (name == t.name) {
@@ -70,10 +70,14 @@ Scalar require_type(Tokens& tokens, size_t line) {
 
 void parse_format(Tokens& tokens, size_t line, PlyHeader& h) {
   std::string_view enc = require_token(tokens, line, "format name");
-  if (enc == "ascii") h.encoding = PlyEncoding::Ascii;
-  else if (enc == "binary_little_endian") h.encoding = PlyEncoding::LittleEndian;
-  else if (enc == "binary_big_endian") h.encoding = PlyEncoding::BigEndian;
-  else fail_at(line, "unknown PLY format " + quote(enc));
+  if (enc == "ascii")
+    h.encoding = PlyEncoding::Ascii;
+  else if (enc == "binary_little_endian")
+    h.encoding = PlyEncoding::LittleEndian;
+  else if (enc == "binary_big_endian")
+    h.encoding = PlyEncoding::BigEndian;
+  else
+    fail_at(line, "unknown PLY format " + quote(enc));
 }
 
 void parse_element(Tokens& tokens, size_t line, PlyHeader& h) {
@@ -188,7 +192,8 @@ void check_binary_fits(const PlyElement& e, const BinaryBody& body) {
 }
 
 [[noreturn]] void fail_list(const PlyElement& e, uint64_t item, const PlyProperty& prop, const std::string& what) {
-  fail_at(e.line, "element " + quote(e.name) + " item " + std::to_string(item) + ": list " + quote(prop.name) + " " + what);
+  fail_at(e.line,
+          "element " + quote(e.name) + " item " + std::to_string(item) + ": list " + quote(prop.name) + " " + what);
 }
 
 // Walks one variable-size item; records where the x/y/z values start when
@@ -209,7 +214,8 @@ const uint8_t* walk_binary_item(const BinaryBody& body, const uint8_t* p, const 
     p += head;
     uint64_t left = static_cast<uint64_t>(body.end - p);
     if (n > left / scalar_size(prop.type))
-      fail_list(e, item, prop, "count " + std::to_string(n) + " exceeds the remaining " + std::to_string(left) + " bytes");
+      fail_list(e, item, prop,
+                "count " + std::to_string(n) + " exceeds the remaining " + std::to_string(left) + " bytes");
     p += n * scalar_size(prop.type);
   }
   return p;
@@ -275,7 +281,8 @@ std::string property_list(const PlyElement& e) {
 // Walks the values of one item, which ascii PLY writers put on one line;
 // insisting on that catches a missing or extra value at its own line instead
 // of silently shifting every following vertex.
-void walk_ascii_item(std::string_view line, size_t n, const PlyElement& e, const std::vector<int>* axis, double xyz[3]) {
+void walk_ascii_item(std::string_view line, size_t n, const PlyElement& e, const std::vector<int>* axis,
+                     double xyz[3]) {
   Tokens tokens(line);
   std::string_view t;
   for (size_t i = 0; i < e.props.size(); ++i) {

@@ -138,8 +138,8 @@ void read_off(std::string_view text, PointSet& out) {
   reserve_points(out, vertices, lines.remaining(), 6);
   for (uint64_t i = 0; i < vertices; ++i) {
     if (!next_off_line(lines, line))
-      fail_at(counts_line, "vertex count " + std::to_string(vertices) + " but file ends after " + std::to_string(i) +
-                               " vertices");
+      fail_at(counts_line,
+              "vertex count " + std::to_string(vertices) + " but file ends after " + std::to_string(i) + " vertices");
     Tokens tokens(line);
     double v[3];
     parse_xyz_columns(tokens, lines.line_number(), v);  // colour or normal columns follow: ignored

@@ -5,8 +5,8 @@
 // adaptive models in a row).
 //
 //   clang++ -std=c++17 -O1 -Icodec/include -Icodec/src tests/fuzz/craft_regressions.cpp \
-//     codec/src/{byte_io,checksum,container,corrections,decoder,normals,predictors,quantize,range_coder,symbol_stream}.cpp \
-//     -o build-fuzz/craft_regressions && build-fuzz/craft_regressions tests/fuzz/regressions
+//     codec/src/{byte_io,checksum,container,corrections,decoder,normals,predictors,quantize,range_coder,symbol_stream}.cpp
+//     \ -o build-fuzz/craft_regressions && build-fuzz/craft_regressions tests/fuzz/regressions
 //   build-fuzz/craft_regressions --time-empty-chunks   # decode time of files of many empty chunks
 #include <chrono>
 #include <cstdio>

@@ -31,10 +31,17 @@ namespace {
 constexpr size_t kHeader = 64, kEntry = 40, kCrc = 4;
 constexpr size_t kChunkCountAt = 20, kPointsAt = 8;
 
-uint32_t get32(const uint8_t* p) { return uint32_t(p[0]) | uint32_t(p[1]) << 8 | uint32_t(p[2]) << 16 | uint32_t(p[3]) << 24; }
+uint32_t get32(const uint8_t* p) {
+  return uint32_t(p[0]) | uint32_t(p[1]) << 8 | uint32_t(p[2]) << 16 | uint32_t(p[3]) << 24;
+}
 uint64_t get64(const uint8_t* p) { return uint64_t(get32(p)) | uint64_t(get32(p + 4)) << 32; }
-void put32(uint8_t* p, uint32_t v) { for (int i = 0; i < 4; ++i) p[i] = uint8_t(v >> (8 * i)); }
-void put64(uint8_t* p, uint64_t v) { put32(p, uint32_t(v)); put32(p + 4, uint32_t(v >> 32)); }
+void put32(uint8_t* p, uint32_t v) {
+  for (int i = 0; i < 4; ++i) p[i] = uint8_t(v >> (8 * i));
+}
+void put64(uint8_t* p, uint64_t v) {
+  put32(p, uint32_t(v));
+  put32(p + 4, uint32_t(v >> 32));
+}
 
 [[noreturn]] void fail() { __builtin_trap(); }
 
@@ -58,7 +65,10 @@ void repair_container(uint8_t* body, size_t n, std::minstd_rand& rng) {
   for (int attempt = 0; attempt < 8; ++attempt) {
     uint8_t* field = body + kHeader + (rng() % chunks) * kEntry + 24 + 4 * (rng() % 3);
     const int64_t v = int64_t(get32(field)) + int64_t(have) - int64_t(claimed);
-    if (v >= 0 && v <= int64_t(UINT32_MAX)) { put32(field, uint32_t(v)); return; }
+    if (v >= 0 && v <= int64_t(UINT32_MAX)) {
+      put32(field, uint32_t(v));
+      return;
+    }
   }
 }
 

@@ -46,7 +46,8 @@ std::vector<double> points_from(const uint8_t* d, size_t n, int mode, int scale_
       break;
     case 1:  // int16 triples
       for (size_t i = 0; i + 6 <= n; i += 6)
-        for (int a = 0; a < 3; ++a) p.push_back(double(int16_t(uint16_t(d[i + 2 * a] | d[i + 2 * a + 1] << 8))) * scale);
+        for (int a = 0; a < 3; ++a)
+          p.push_back(double(int16_t(uint16_t(d[i + 2 * a] | d[i + 2 * a + 1] << 8))) * scale);
       break;
     case 2: {  // a walk of int8 steps
       double at[3] = {0, 0, 0};
@@ -119,7 +120,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   o.coder = b % 3 == 0 ? ptz::Coder::axial : b % 3 == 1 ? ptz::Coder::radial : ptz::Coder::automatic;
   o.effort = (b >> 2) & 1 ? 2 : 1;
   o.threads = (b >> 3) & 1 ? 2 : 1;
-  if ((b >> 4) & 1) o.chunk_points = 1 + (b >> 5) * 40;  // 1 to 281 points per chunk
+  if ((b >> 4) & 1) o.chunk_points = 1 + (b >> 5) * 40;              // 1 to 281 points per chunk
   const int mode = data[2] & 3, scale_exp = int(data[2] >> 2) - 32;  // 2^-32 .. 2^31
   const std::vector<double> p = points_from(data + 3, size - 3, mode, scale_exp);
   const size_t count = p.size() / 3;

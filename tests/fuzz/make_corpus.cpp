@@ -123,7 +123,11 @@ Points line(int n) {  // one long path: deepest possible stack
 
 Points far_offset() {  // georeferenced: large origin, small extent
   Points p = wavy_sheet(12);
-  for (size_t i = 0; i < p.size(); i += 3) { p[i] += 512345.25; p[i + 1] += 6789012.5; p[i + 2] += 1200; }
+  for (size_t i = 0; i < p.size(); i += 3) {
+    p[i] += 512345.25;
+    p[i + 1] += 6789012.5;
+    p[i + 2] += 1200;
+  }
   return p;
 }
 
@@ -188,7 +192,10 @@ struct Writer {
     o.coder = coder;
     std::vector<uint8_t> f;
     ptz::Status s = ptz::encode(p.data(), p.size() / 3, o, f);
-    if (!s.ok()) { std::fprintf(stderr, "make_corpus: %s: %s\n", name.c_str(), s.message.c_str()); return 0; }
+    if (!s.ok()) {
+      std::fprintf(stderr, "make_corpus: %s: %s\n", name.c_str(), s.message.c_str());
+      return 0;
+    }
     if (!check(f, p.size() / 3)) return 0;
     if (keep && !write(name, f)) return 0;
     encoded[name] = f;
@@ -209,7 +216,8 @@ bool splice(const std::vector<std::vector<uint8_t>>& parts, std::vector<uint8_t>
     if (chunks.empty()) {
       h = L.header;
       h.points = 0;
-    } else if (L.header.bits != h.bits || L.header.coder != h.coder || L.header.contexts != h.contexts) return false;
+    } else if (L.header.bits != h.bits || L.header.coder != h.coder || L.header.contexts != h.contexts)
+      return false;
     flags |= L.flags;
     h.points += L.header.points;
     const ptz::ChunkEntry& c = L.chunks[0];
@@ -228,7 +236,8 @@ bool splice(const std::vector<std::vector<uint8_t>>& parts, std::vector<uint8_t>
 Points strided(const Points& p, size_t n) {
   size_t count = p.size() / 3, stride = std::max<size_t>(1, count / n);
   Points out;
-  for (size_t i = 0; i < count && out.size() < 3 * n; i += stride) out.insert(out.end(), {p[3 * i], p[3 * i + 1], p[3 * i + 2]});
+  for (size_t i = 0; i < count && out.size() < 3 * n; i += stride)
+    out.insert(out.end(), {p[3 * i], p[3 * i + 1], p[3 * i + 2]});
   return out;
 }
 Points patch(const Points& p, size_t n) {
@@ -243,7 +252,8 @@ Points patch(const Points& p, size_t n) {
   std::nth_element(d.begin(), d.begin() + long(n - 1), d.end());
   std::sort(d.begin(), d.begin() + long(n), [](auto a, auto b) { return a.second < b.second; });
   Points out;
-  for (size_t k = 0; k < n; ++k) out.insert(out.end(), {p[3 * d[k].second], p[3 * d[k].second + 1], p[3 * d[k].second + 2]});
+  for (size_t k = 0; k < n; ++k)
+    out.insert(out.end(), {p[3 * d[k].second], p[3 * d[k].second + 1], p[3 * d[k].second + 2]});
   return out;
 }
 
@@ -254,13 +264,15 @@ enum ReaderName : uint8_t { kPly = 0, kPcd, kXyz, kPts, kTxt, kCsv, kAsc, kObj, 
 
 struct Bytes {
   std::string s;
-  template <class T> Bytes& le(T v) {
+  template <class T>
+  Bytes& le(T v) {
     uint8_t b[sizeof(T)];
     std::memcpy(b, &v, sizeof(T));
     s.append(reinterpret_cast<const char*>(b), sizeof(T));
     return *this;
   }
-  template <class T> Bytes& be(T v) {
+  template <class T>
+  Bytes& be(T v) {
     uint8_t b[sizeof(T)];
     std::memcpy(b, &v, sizeof(T));
     for (size_t i = sizeof(T); i-- > 0;) s.push_back(char(b[i]));
@@ -271,11 +283,11 @@ struct Bytes {
 std::string pcd_header(const std::string& fields, const std::string& size, const std::string& type, int width,
                        int height, const std::string& data) {
   std::string count = " 1";  // one value per field
-  for (char c : fields) if (c == ' ') count += " 1";
-  return "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS " + fields + "\nSIZE " + size +
-         "\nTYPE " + type + "\nCOUNT" + count + "\nWIDTH " + std::to_string(width) + "\nHEIGHT " +
-         std::to_string(height) + "\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " + std::to_string(width * height) +
-         "\nDATA " + data + "\n";
+  for (char c : fields)
+    if (c == ' ') count += " 1";
+  return "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS " + fields + "\nSIZE " + size + "\nTYPE " +
+         type + "\nCOUNT" + count + "\nWIDTH " + std::to_string(width) + "\nHEIGHT " + std::to_string(height) +
+         "\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " + std::to_string(width * height) + "\nDATA " + data + "\n";
 }
 
 int reader_seeds(const fs::path& dir, const std::string& models) {
@@ -285,8 +297,10 @@ int reader_seeds(const fs::path& dir, const std::string& models) {
   auto put = [&](const std::string& name, ReaderName as, const std::string& body) {
     std::string f(1, char(as));
     f += body;
-    if (write_file(dir / name, f.data(), f.size())) ++files;
-    else ok = false;
+    if (write_file(dir / name, f.data(), f.size()))
+      ++files;
+    else
+      ok = false;
   };
   const float xyz[4][3] = {{0, 0, 0}, {1.5f, 0, 0}, {0, 2.25f, 0}, {0.5f, 0.5f, -1}};
 
@@ -299,14 +313,17 @@ int reader_seeds(const fs::path& dir, const std::string& models) {
     for (const auto& p : xyz) b.le(p[0]).le(p[1]).le(p[2]).le(uint8_t(9));
     put("binary-le.ply", kPly,
         "ply\nformat binary_little_endian 1.0\nelement vertex 4\nproperty float x\nproperty float y\n"
-        "property float z\nproperty uchar alpha\nend_header\n" + b.s);
+        "property float z\nproperty uchar alpha\nend_header\n" +
+            b.s);
   }
   {
     Bytes b;
-    for (const auto& p : xyz) b.be(double(p[0])).be(int16_t(p[1] * 4)).be(uint32_t(p[2] + 5)).be(uint8_t(2)).be(int8_t(1)).be(int8_t(-1));
+    for (const auto& p : xyz)
+      b.be(double(p[0])).be(int16_t(p[1] * 4)).be(uint32_t(p[2] + 5)).be(uint8_t(2)).be(int8_t(1)).be(int8_t(-1));
     put("binary-be.ply", kPly,
         "ply\nformat binary_big_endian 1.0\nelement vertex 4\nproperty double x\nproperty short y\n"
-        "property uint z\nproperty list uchar char extra\nend_header\n" + b.s);
+        "property uint z\nproperty list uchar char extra\nend_header\n" +
+            b.s);
   }
   {
     std::vector<double> pts(&xyz[0][0], &xyz[0][0] + 12);
@@ -315,7 +332,8 @@ int reader_seeds(const fs::path& dir, const std::string& models) {
     put("written.ply", kPly, std::string(f.begin(), f.end()));
   }
   put("ascii.pcd", kPcd,
-      pcd_header("x y z rgb", "4 4 4 4", "F F F U", 4, 1, "ascii") + "0 0 0 255\n1.5 0 0 1\nnan nan nan 0\n0.5 0.5 -1 4\n");
+      pcd_header("x y z rgb", "4 4 4 4", "F F F U", 4, 1, "ascii") +
+          "0 0 0 255\n1.5 0 0 1\nnan nan nan 0\n0.5 0.5 -1 4\n");
   {
     Bytes b;
     for (int i = 0; i < 4; ++i) b.le(xyz[i][0]).le(i == 2 ? NAN : xyz[i][1]).le(xyz[i][2]).le(uint16_t(i));
@@ -337,8 +355,9 @@ int reader_seeds(const fs::path& dir, const std::string& models) {
   put("tabs.txt", kTxt, "0\t0\t0\r\n1.5\t0\t0\r\n0\t2.25\t0\r\n");
   put("header.csv", kCsv, "x,y,z,i\n0,0,0,1\n1.5,0,0,2\n0,2.25,0,3\n0.5,0.5,-1,4\n");
   put("exp.asc", kAsc, "1e-3 2E+2 -0.0\n.5 -.25 3.\ninf 0 0\n");
-  put("mesh.obj", kObj, "# obj\nmtllib x.mtl\no thing\nv 0 0 0\nv 1.5 0 0 1.0\nv 0 2.25 0 0.1 0.2 0.3\nvn 0 0 1\n"
-                        "vt 0 1\nf 1//1 2//1 3//1\nv 0.5 0.5 -1\n");
+  put("mesh.obj", kObj,
+      "# obj\nmtllib x.mtl\no thing\nv 0 0 0\nv 1.5 0 0 1.0\nv 0 2.25 0 0.1 0.2 0.3\nvn 0 0 1\n"
+      "vt 0 1\nf 1//1 2//1 3//1\nv 0.5 0.5 -1\n");
   put("mesh.off", kOff, "OFF\n# comment\n4 1 0\n0 0 0\n1.5 0 0\n0 2.25 0\n0.5 0.5 -1\n3 0 1 2\n");
   put("colour.off", kOff, "COFF\n3 0 0\n0 0 0 255 0 0 255\n1 0 0 0 255 0 255\n0 1 0 0 0 255 255\n");
   put("sniffed", kNoExtension, "v 1 2 3\nv 4 5 6\n");
@@ -347,8 +366,12 @@ int reader_seeds(const fs::path& dir, const std::string& models) {
   if (!models.empty()) {
     for (const fs::path& path : model_paths(models)) {
       const std::string ext = path.extension().string();
-      const ReaderName as = ext == ".ply" ? kPly : ext == ".pcd" ? kPcd : ext == ".obj" ? kObj : ext == ".off" ? kOff
-                          : ext == ".pts" ? kPts : kXyz;
+      const ReaderName as = ext == ".ply"   ? kPly
+                            : ext == ".pcd" ? kPcd
+                            : ext == ".obj" ? kObj
+                            : ext == ".off" ? kOff
+                            : ext == ".pts" ? kPts
+                                            : kXyz;
       std::FILE* in = std::fopen(path.c_str(), "rb");
       if (!in) continue;
       std::string head(4096, '\0');
@@ -369,11 +392,14 @@ int roundtrip_seeds(const fs::path& dir) {
   bool ok = true;
   // fuzz_roundtrip.cpp: byte 0 bits (4 + b % 18), byte 1 coder | effort << 2 |
   // threads << 3 | small chunks << 4 | chunk size << 5, byte 2 mode | (scale + 32) << 2.
-  auto put = [&](const std::string& name, uint8_t bits, uint8_t opts, uint8_t mode, int scale, const std::string& body) {
+  auto put = [&](const std::string& name, uint8_t bits, uint8_t opts, uint8_t mode, int scale,
+                 const std::string& body) {
     std::string f{char(bits - 4), char(opts), char(mode | uint8_t(scale + 32) << 2)};
     f += body;
-    if (write_file(dir / name, f.data(), f.size())) ++files;
-    else ok = false;
+    if (write_file(dir / name, f.data(), f.size()))
+      ++files;
+    else
+      ok = false;
   };
   std::string plane8, sheet16, walk, sheet64, nan64, huge64, tiny64;
   for (int i = 0; i < 12; ++i)
@@ -387,13 +413,32 @@ int roundtrip_seeds(const fs::path& dir) {
     for (int i = 0; i < 20; ++i) walk += std::string{char(16), char(0), char(i % 4 == 0 ? 16 : 0)};
     walk += std::string{char(-128), char(16), char(0)};
   }
-  auto dbl = [](std::string& s, double v) { char b[8]; std::memcpy(b, &v, 8); s.append(b, 8); };
+  auto dbl = [](std::string& s, double v) {
+    char b[8];
+    std::memcpy(b, &v, 8);
+    s.append(b, 8);
+  };
   for (int i = 0; i < 8; ++i)
-    for (int j = 0; j < 8; ++j) { dbl(sheet64, i * 0.1); dbl(sheet64, j * 0.1); dbl(sheet64, 0.05 * std::sin(i + j)); }
+    for (int j = 0; j < 8; ++j) {
+      dbl(sheet64, i * 0.1);
+      dbl(sheet64, j * 0.1);
+      dbl(sheet64, 0.05 * std::sin(i + j));
+    }
   nan64 = sheet64.substr(0, 24 * 10);
-  dbl(nan64, 1.0); dbl(nan64, std::nan("")); dbl(nan64, 2.0);
-  dbl(huge64, -1.7e308); dbl(huge64, 0); dbl(huge64, 0); dbl(huge64, 1.7e308); dbl(huge64, 1); dbl(huge64, 2);
-  for (int i = 0; i < 5; ++i) { dbl(tiny64, 1.0 + i * 1e-300); dbl(tiny64, 1.0); dbl(tiny64, 1.0); }
+  dbl(nan64, 1.0);
+  dbl(nan64, std::nan(""));
+  dbl(nan64, 2.0);
+  dbl(huge64, -1.7e308);
+  dbl(huge64, 0);
+  dbl(huge64, 0);
+  dbl(huge64, 1.7e308);
+  dbl(huge64, 1);
+  dbl(huge64, 2);
+  for (int i = 0; i < 5; ++i) {
+    dbl(tiny64, 1.0 + i * 1e-300);
+    dbl(tiny64, 1.0);
+    dbl(tiny64, 1.0);
+  }
   put("plane8-axial", 12, 0, 0, 0, plane8);
   put("plane8-radial-chunks", 12, 1 | 1 << 4 | 1 << 5, 0, 0, plane8);
   put("plane8-auto-effort2-threads", 8, 2 | 1 << 2 | 1 << 3, 0, -3, plane8);
@@ -415,8 +460,12 @@ int main(int argc, char** argv) {
   if (argc == 3 && std::string(argv[1]) == "--roundtrip") return roundtrip_seeds(argv[2]);
   if (argc >= 3 && std::string(argv[1]) == "--readers") {
     std::string models;
-    if (argc == 5 && std::string(argv[3]) == "--models") models = argv[4];
-    else if (argc != 3) { std::fprintf(stderr, "usage: make_corpus --readers OUT_DIR [--models DIR]\n"); return 1; }
+    if (argc == 5 && std::string(argv[3]) == "--models")
+      models = argv[4];
+    else if (argc != 3) {
+      std::fprintf(stderr, "usage: make_corpus --readers OUT_DIR [--models DIR]\n");
+      return 1;
+    }
     return reader_seeds(argv[2], models);
   }
   Writer w;
@@ -424,28 +473,39 @@ int main(int argc, char** argv) {
   size_t max_bytes = 20000;
   for (int i = 1; i < argc; ++i) {
     std::string a = argv[i];
-    if (a == "--models" && i + 1 < argc) models = argv[++i];
-    else if (a == "--max-bytes" && i + 1 < argc) max_bytes = std::stoul(argv[++i]);
-    else if (w.dir.empty() && a[0] != '-') w.dir = a;
-    else { std::fprintf(stderr, "usage: make_corpus OUT_DIR [--models DIR] [--max-bytes N]\n"); return 1; }
+    if (a == "--models" && i + 1 < argc)
+      models = argv[++i];
+    else if (a == "--max-bytes" && i + 1 < argc)
+      max_bytes = std::stoul(argv[++i]);
+    else if (w.dir.empty() && a[0] != '-')
+      w.dir = a;
+    else {
+      std::fprintf(stderr, "usage: make_corpus OUT_DIR [--models DIR] [--max-bytes N]\n");
+      return 1;
+    }
   }
-  if (w.dir.empty()) { std::fprintf(stderr, "usage: make_corpus OUT_DIR [--models DIR] [--max-bytes N]\n"); return 1; }
+  if (w.dir.empty()) {
+    std::fprintf(stderr, "usage: make_corpus OUT_DIR [--models DIR] [--max-bytes N]\n");
+    return 1;
+  }
   fs::create_directories(w.dir);
   bool ok = true;
 
   const std::vector<std::pair<std::string, Points>> shapes = {
-      {"grid", grid(6, 6, 3, 0.1)},      {"sheet", wavy_sheet(16)},      {"sphere", sphere(300)},
-      {"noise", noise(120, 11)},         {"dups", duplicates(12)},       {"twoparts", two_parts()},
-      {"manyparts", many_parts(13)},     {"line", line(200)},            {"onepoint", {0.5, -2.0, 3.25}},
-      {"twopoints", {0, 0, 0, 1, 1, 1}}, {"allsame", Points(3 * 17, 4.0)}, {"faroffset", far_offset()},
+      {"grid", grid(6, 6, 3, 0.1)},     {"sheet", wavy_sheet(16)},
+      {"sphere", sphere(300)},          {"noise", noise(120, 11)},
+      {"dups", duplicates(12)},         {"twoparts", two_parts()},
+      {"manyparts", many_parts(13)},    {"line", line(200)},
+      {"onepoint", {0.5, -2.0, 3.25}},  {"twopoints", {0, 0, 0, 1, 1, 1}},
+      {"allsame", Points(3 * 17, 4.0)}, {"faroffset", far_offset()},
       {"sparse", sparse_shell(14)},
   };
   for (const auto& [name, pts] : shapes)
     for (ptz::Coder coder : {ptz::Coder::axial, ptz::Coder::radial})
       for (int bits : {4, 8, 12, 17, 21}) {
         // Every shape at 12 bits; the other depths for a subset, to keep the corpus small.
-        bool wide = name == "grid" || name == "sheet" || name == "sphere" || name == "noise" ||
-                    name == "dups" || name == "onepoint" || name == "sparse";
+        bool wide = name == "grid" || name == "sheet" || name == "sphere" || name == "noise" || name == "dups" ||
+                    name == "onepoint" || name == "sparse";
         if (bits != 12 && !wide) continue;
         std::string file = name + "-" + coder_tag(coder) + "-b" + std::to_string(bits) + ".ptz";
         ok &= w.encode(file, pts, coder, bits) > 0;
@@ -467,10 +527,18 @@ int main(int argc, char** argv) {
         std::vector<std::vector<uint8_t>> pick(files.begin(), files.begin() + long(std::min<size_t>(3, files.size())));
         std::vector<uint8_t> out;
         uint64_t points = 0;
-        for (const auto& f : pick) { ptz::Header h; ptz::read_header(f.data(), f.size(), h); points += h.points; }
-        if (!splice(pick, out) || !w.check(out, points)) { ok = false; continue; }
+        for (const auto& f : pick) {
+          ptz::Header h;
+          ptz::read_header(f.data(), f.size(), h);
+          points += h.points;
+        }
+        if (!splice(pick, out) || !w.check(out, points)) {
+          ok = false;
+          continue;
+        }
         ok &= w.write(std::string("chunks") + std::to_string(pick.size()) + "-" + coder_tag(coder) + "-b" +
-                          std::to_string(bits) + "-ctx" + std::to_string(ctx) + ".ptz", out);
+                          std::to_string(bits) + "-ctx" + std::to_string(ctx) + ".ptz",
+                      out);
         ++spliced;
       }
     }
@@ -484,22 +552,34 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "make_corpus: skipping %s: %s\n", path.c_str(), error.c_str());
         continue;
       }
-      struct Variant { const char* kind; int bits; };
+      struct Variant {
+        const char* kind;
+        int bits;
+      };
       for (Variant v : {Variant{"stride", 12}, Variant{"patch", 16}})
         for (ptz::Coder coder : {ptz::Coder::axial, ptz::Coder::radial}) {
-          std::string file = path.stem().string() + "-" + v.kind + "-" + coder_tag(coder) + "-b" + std::to_string(v.bits) + ".ptz";
+          std::string file =
+              path.stem().string() + "-" + v.kind + "-" + coder_tag(coder) + "-b" + std::to_string(v.bits) + ".ptz";
           // Halve the subset until the file fits.
           for (size_t n = 4000; n >= 50; n /= 2) {
             Points sub = std::string(v.kind) == "stride" ? strided(ps.xyz, n) : patch(ps.xyz, n);
             size_t size = w.encode(file, sub, coder, v.bits, false);
-            if (size == 0) { ok = false; break; }
-            if (size <= max_bytes) { ok &= w.write(file, w.encoded[file]); ++model_files; break; }
+            if (size == 0) {
+              ok = false;
+              break;
+            }
+            if (size <= max_bytes) {
+              ok &= w.write(file, w.encoded[file]);
+              ++model_files;
+              break;
+            }
           }
           w.encoded.erase(file);
         }
     }
   }
-  std::printf("make_corpus: %zu files, %zu bytes in %s (%zu multi-chunk, %zu from models; contexts simple %zu, rich %zu)\n",
-              w.files, w.bytes, w.dir.c_str(), spliced, model_files, w.by_contexts[0], w.by_contexts[1]);
+  std::printf(
+      "make_corpus: %zu files, %zu bytes in %s (%zu multi-chunk, %zu from models; contexts simple %zu, rich %zu)\n",
+      w.files, w.bytes, w.dir.c_str(), spliced, model_files, w.by_contexts[0], w.by_contexts[1]);
   return ok ? 0 : 1;
 }

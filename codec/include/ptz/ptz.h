@@ -48,8 +48,8 @@ constexpr int kMinBits = 4;
 constexpr int kMaxBits = 21;
 
 struct EncodeOptions {
-  int bits = 12;                      // bits per coordinate, kMinBits..kMaxBits
-  Coder coder = Coder::automatic;     // automatic: encode both, keep the smaller
+  int bits = 12;                   // bits per coordinate, kMinBits..kMaxBits
+  Coder coder = Coder::automatic;  // automatic: encode both, keep the smaller
   // Refuse, before allocating, clouds whose encoding would need more than this
   // many bytes (0: no limit).  The estimate is kEncoderBytesPerPoint per point (100
   // more at effort 2), and 8 x 2^bits bytes more for a cloud of more than
@@ -92,14 +92,14 @@ constexpr size_t kGraphSizes = 4;
 constexpr int kGraphNeighbours[kGraphSizes] = {6, 4, 5, 8};
 
 struct EncodeStats {
-  uint64_t points = 0;          // input points
-  uint64_t unique_points = 0;   // after quantisation and merging duplicates
-  uint64_t parts = 0;           // trees in the spanning forest(s)
-  uint32_t chunks = 1;          // chunks of the file
-  double max_L = 0;             // largest per-part MST bound L, in grid steps
-  double mean_correction = 0;   // L2 mean length of the corrections, grid steps
+  uint64_t points = 0;                   // input points
+  uint64_t unique_points = 0;            // after quantisation and merging duplicates
+  uint64_t parts = 0;                    // trees in the spanning forest(s)
+  uint32_t chunks = 1;                   // chunks of the file
+  double max_L = 0;                      // largest per-part MST bound L, in grid steps
+  double mean_correction = 0;            // L2 mean length of the corrections, grid steps
   std::array<uint64_t, 4> predictors{};  // B, L, R, F counts
-  Coder coder = Coder::axial;   // the coder that was kept
+  Coder coder = Coder::axial;            // the coder that was kept
   ContextSet contexts = ContextSet::simple;
   size_t tree_bytes = 0, geometry_bytes = 0, duplicate_bytes = 0, total_bytes = 0;
   // File size with each coder: 0 for one not tried on the whole file (a file of
@@ -127,13 +127,13 @@ struct EncodeStats {
 // be finite and their bounding box no smaller than about 1e-300 x (2^bits - 1) on
 // its longest side, unless all points are equal (a smaller step could not be
 // multiplied back exactly).  `out` receives the complete .ptz file.
-Status encode(const double* xyz, size_t count, const EncodeOptions& options,
-              std::vector<uint8_t>& out, EncodeStats* stats = nullptr);
+Status encode(const double* xyz, size_t count, const EncodeOptions& options, std::vector<uint8_t>& out,
+              EncodeStats* stats = nullptr);
 
 // The fixed part of a .ptz file (see FORMAT.md).
 struct Header {
   int version = 0;
-  uint64_t points = 0;          // decoded point count, duplicates included
+  uint64_t points = 0;  // decoded point count, duplicates included
   uint64_t unique_points = 0;
   uint64_t parts = 0;
   int bits = 0;
@@ -147,7 +147,7 @@ struct Header {
 };
 
 struct DecodeLimits {
-  uint64_t max_points = uint64_t(1) << 28;   // 268M points
+  uint64_t max_points = uint64_t(1) << 28;  // 268M points
   // Bytes the decoder may allocate.  Checked before decoding: the output, 12 bytes a
   // point (24 where the file's size does not make its point count plausible, e.g.
   // very many duplicates, as the output then grows while decoding), and 3 bytes a
@@ -180,8 +180,8 @@ struct DecodeStats {
 Status read_header(const uint8_t* data, size_t size, Header& out);
 // Decodes a whole file into `out`, reusing the capacity of out.q; on failure `out`
 // is left empty.
-Status decode(const uint8_t* data, size_t size, Cloud& out,
-              const DecodeLimits& limits = {}, DecodeStats* stats = nullptr);
+Status decode(const uint8_t* data, size_t size, Cloud& out, const DecodeLimits& limits = {},
+              DecodeStats* stats = nullptr);
 
 // Decodes chunks [first, first + count) only, for a caller that spreads a file's
 // chunks over workers of its own (the page's Web Workers, which share no memory).
