@@ -15,7 +15,7 @@ target_include_directories(ptz_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} PRIVATE ${L
 target_link_libraries(ptz_io PUBLIC ${LZF_LIBRARY})
 target_compile_options(ptz_io PRIVATE ${PTZ_WARNINGS})
 
-add_executable(ptz main.cpp files.cpp cmd_encode.cpp cmd_decode.cpp cmd_info.cpp cmd_bench.cpp)
+add_executable(ptz main.cpp batch.cpp files.cpp cmd_encode.cpp cmd_decode.cpp cmd_info.cpp cmd_bench.cpp)
 # The tool's operator new, which maps large blocks in huge pages (see the file);
 # the sanitizers' runtimes replace that operator themselves.
 if(NOT PTZ_SANITIZE)
