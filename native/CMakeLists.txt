@@ -2,12 +2,17 @@ find_package(CLI11 CONFIG REQUIRED)
 find_path(LZF_INCLUDE_DIR lzf.h PATH_SUFFIXES liblzf REQUIRED)
 find_library(LZF_LIBRARY lzf REQUIRED)
 
-# Readers and writers for the formats scans come in (PLY, PCD, XYZ/PTS, OBJ, OFF).
+# Readers for the formats scans come in (PLY, PCD, XYZ/PTS, OBJ, OFF), the PLY
+# writer, and the atomic file writer that every output goes through.
+# (scripts/fuzz.sh builds its targets from this list.)
 set(PTZ_IO_SOURCES
-  io/io.cpp
+  io/atomic_file.cpp
+  io/detect.cpp
   io/parse_util.cpp
   io/pcd.cpp
   io/ply.cpp
+  io/ply_writer.cpp
+  io/read_points.cpp
   io/text_formats.cpp
 )
 add_library(ptz_io STATIC ${PTZ_IO_SOURCES})

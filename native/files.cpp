@@ -1,63 +1,19 @@
+// The tool's file helpers: inputs checked before work starts, output names, and
+// standard input and output in place of files ("-").
 #include "files.h"
 
-#include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
-#include <atomic>
+
 #include <cerrno>
 #include <climits>
-#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 
+#include "io/atomic_file.h"
+
 namespace ptz::cli {
-
-namespace {
-// The temporary files of write_file_atomic, for the signal handler: fixed slots of
-// fixed size, since a handler may not allocate.  A slot is claimed with an atomic
-// flag; jobs of a batch write at most one file each at a time.  Every member has an
-// initialiser, so the table is constant-initialised (zeroed .bss, untouched until a
-// slot is used); without the name's, it was filled in at start-up, one page fault
-// for each of its 64 pages (4 KiB apart) before main.
-constexpr int kTempSlots = 64;
-constexpr size_t kTempName = PATH_MAX + 16;
-struct TempSlot {
-  std::atomic<bool> used{false};
-  std::atomic<bool> live{false};
-  char name[kTempName] = {};
-};
-TempSlot g_temps[kTempSlots];
-
-int claim_temp(const char* name) {
-  if (std::strlen(name) >= kTempName) return -1;
-  for (int i = 0; i < kTempSlots; ++i) {
-    bool expected = false;
-    if (g_temps[i].used.compare_exchange_strong(expected, true)) {
-      std::strcpy(g_temps[i].name, name);
-      g_temps[i].live.store(true);
-      return i;
-    }
-  }
-  return -1;  // all taken: this file is just not cleaned up on a signal
-}
-void release_temp(int slot) {
-  if (slot < 0) return;
-  g_temps[slot].live.store(false);
-  g_temps[slot].used.store(false);
-}
-
-extern "C" void on_stop_signal(int sig) {
-  for (TempSlot& t : g_temps)
-    if (t.live.load()) ::unlink(t.name);  // async-signal-safe
-  std::signal(sig, SIG_DFL);
-  std::raise(sig);
-}
-}  // namespace
-
-void remove_temporaries_on_signals() {
-  for (int sig : {SIGINT, SIGTERM, SIGHUP, SIGPIPE}) std::signal(sig, on_stop_signal);
-}
 
 std::string unreadable(const std::string& path) {
   if (path == "-") return "";
@@ -105,16 +61,6 @@ bool read_file(const std::string& path, std::vector<uint8_t>& out, std::string& 
   return true;
 }
 
-namespace {
-// The umask, read once before main (reading it means setting it, which must not
-// race with the batch's job threads).
-const mode_t kUmask = [] {
-  const mode_t m = ::umask(022);
-  ::umask(m);
-  return m;
-}();
-}  // namespace
-
 std::string would_clobber(const std::string& path, bool force) {
   if (force || path.empty() || path == "-" || !file_exists(path)) return "";
   return path + ": already exists (use -f to overwrite)";
@@ -142,46 +88,7 @@ bool write_file_atomic(const std::string& path, const std::vector<uint8_t>& data
     }
     return true;
   }
-  // NAME.tmp.XXXXXX beside the output; for a name too long to take the suffix
-  // (a file name holds at most NAME_MAX bytes), a short hidden one in its folder.
-  std::string tmp = path + ".tmp.XXXXXX";
-  if (base_name(path).size() + 11 > NAME_MAX) {
-    const size_t slash = path.find_last_of('/');
-    tmp = (slash == std::string::npos ? std::string() : path.substr(0, slash + 1)) + ".ptz.tmp.XXXXXX";
-  }
-  std::vector<char> name(tmp.begin(), tmp.end());
-  name.push_back('\0');
-  int fd = mkstemp(name.data());
-  if (fd < 0) {
-    error = path + ": cannot create: " + std::strerror(errno);
-    return false;
-  }
-  const int slot = claim_temp(name.data());
-  size_t done = 0;
-  while (done < data.size()) {
-    ssize_t w = ::write(fd, data.data() + done, data.size() - done);
-    if (w < 0) {
-      if (errno == EINTR) continue;
-      break;
-    }
-    done += size_t(w);
-  }
-  bool ok = done == data.size() && ::fsync(fd) == 0;
-  int saved = errno;
-  ok = (::close(fd) == 0) && ok;
-  // mkstemp makes the file 0600: give it what a new file would get (0666 less the
-  // umask), or, when it replaces a file (-f), that file's permissions.
-  struct stat old;
-  ::chmod(name.data(), ::stat(path.c_str(), &old) == 0 ? (old.st_mode & 07777) : (0666 & ~kUmask));
-  if (!ok || std::rename(name.data(), path.c_str()) != 0) {
-    if (ok) saved = errno;
-    ::unlink(name.data());
-    release_temp(slot);
-    error = path + ": write failed: " + std::strerror(saved);
-    return false;
-  }
-  release_temp(slot);
-  return true;
+  return io::write_file_atomic(path, data.data(), data.size(), error);
 }
 
 bool file_exists(const std::string& path) {

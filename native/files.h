@@ -4,6 +4,8 @@
 #include <string>
 #include <vector>
 
+#include "io/atomic_file.h"
+
 namespace ptz::cli {
 
 // Exit codes (documented in README.md).
@@ -12,9 +14,9 @@ enum Exit : int { kOk = 0, kUsage = 1, kBadInput = 2, kIoError = 3 };
 // Reads a whole file ("-" = standard input).  False with a one-line reason.
 bool read_file(const std::string& path, std::vector<uint8_t>& out, std::string& error);
 
-// Writes to a temporary file beside `path` and renames it into place, so a failed or
-// interrupted run never leaves a truncated file or clobbers a good one.  "-" writes
-// to standard output (refused when it is a terminal).
+// Writes through io::write_file_atomic, so a failed or interrupted run never leaves a
+// truncated file or clobbers a good one.  "-" writes to standard output (refused when
+// it is a terminal).
 bool write_file_atomic(const std::string& path, const std::vector<uint8_t>& data, std::string& error);
 
 // Whether binary output to standard output ("-") must be refused because it is a
@@ -35,7 +37,7 @@ std::string canonical_output(const std::string& path);
 
 // Temporary files being written: removed if the run is stopped by SIGINT, SIGTERM,
 // SIGHUP or SIGPIPE, before the signal takes its default action.
-void remove_temporaries_on_signals();
+using io::remove_temporaries_on_signals;
 
 bool file_exists(const std::string& path);
 bool is_directory(const std::string& path);

@@ -1,5 +1,6 @@
-// Tests of the point-file readers and the PLY writer (native/io).  Most inputs
-// are built in memory; the shared real-world models are used when present.
+// Tests of the point-file readers, the PLY writer and the atomic file writer
+// (native/io).  Most inputs are built in memory; the shared real-world models are
+// used when present.
 // The tests build compressed PCD files themselves; ptz_io keeps liblzf's
 // include folder private, so look for the header in both usual places.
 #if __has_include(<lzf.h>)
@@ -18,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "io/atomic_file.h"
 #include "io/io.h"
 
 namespace fs = std::filesystem;
@@ -1028,33 +1030,42 @@ TEST_CASE("write_ply: zero points give a valid empty PLY", "[io][write]") {
   require_points(read_mem("out.ply", bytes), {});
 }
 
-TEST_CASE("write_ply: writes the file through a temporary and leaves nothing else", "[io][write]") {
+namespace {
+// `xyz` as PLY, written to `path` the way the tool writes its outputs.
+bool write_ply_file(const std::string& path, const std::vector<double>& xyz, std::string& error) {
+  std::vector<uint8_t> bytes;
+  ptz::io::write_ply_to_memory(xyz.data(), xyz.size() / 3, 0.0, bytes);
+  return ptz::io::write_file_atomic(path, bytes.data(), bytes.size(), error);
+}
+}  // namespace
+
+TEST_CASE("write_file_atomic: writes the file through a temporary and leaves nothing else", "[io][write]") {
   TempDir dir;
   std::string path = (dir.path / "out.ply").string();
   std::vector<double> xyz = {1, 2, 3, 4.25, 5.5, 6.125};
   std::string error;
-  REQUIRE(ptz::io::write_ply(path, xyz.data(), 2, 0.0, error));
+  REQUIRE(write_ply_file(path, xyz, error));
   CHECK(error.empty());
   require_points(read_file(path), xyz);
   // Overwriting an existing file works too.
   std::vector<double> other = {0.1, 0.2, 0.3};
-  REQUIRE(ptz::io::write_ply(path, other.data(), 1, 0.0, error));
+  REQUIRE(write_ply_file(path, other, error));
   require_points(read_file(path), other);
   CHECK(dir.entries() == std::vector<std::string>{"out.ply"});
 }
 
-TEST_CASE("write_ply: a failure leaves no file behind", "[io][write]") {
+TEST_CASE("write_file_atomic: a failure leaves no file behind", "[io][write]") {
   TempDir dir;
   std::vector<double> xyz = {1, 2, 3};
   std::string error;
   std::string missing = (dir.path / "no" / "such" / "out.ply").string();
-  CHECK_FALSE(ptz::io::write_ply(missing, xyz.data(), 1, 0.0, error));
-  CHECK(error.find(missing + ": cannot create a temporary file") == 0);
+  CHECK_FALSE(write_ply_file(missing, xyz, error));
+  CHECK(error.find(missing + ": cannot create: ") == 0);
   // The target is a directory: the rename fails and the temporary is removed.
   fs::create_directory(dir.path / "taken.ply");
   std::string taken = (dir.path / "taken.ply").string();
-  CHECK_FALSE(ptz::io::write_ply(taken, xyz.data(), 1, 0.0, error));
-  CHECK(error.find(taken + ": cannot rename") == 0);
+  CHECK_FALSE(write_ply_file(taken, xyz, error));
+  CHECK(error.find(taken + ": write failed: ") == 0);
   CHECK(dir.entries() == std::vector<std::string>{"taken.ply"});
 }
 

@@ -28,17 +28,13 @@ bool read_points(const std::string& path, PointSet& out, std::string& error);
 bool read_points_from_memory(const std::string& name, const uint8_t* data, size_t size, PointSet& out,
                              std::string& error);
 
-// Writes binary little-endian PLY with vertex x,y,z.  Uses float properties when every point
+// Writes binary little-endian PLY with vertex x,y,z into `out` (replacing its contents; throws
+// std::bad_alloc only if the buffer cannot be allocated).  Uses float properties when every point
 // survives the float round trip to within `tolerance` (absolute, per coordinate), else double.
-// Writes to a temporary file in the same folder and renames it into place, so a failure
-// never leaves a half-written file. Returns false with a reason.
-bool write_ply(const std::string& path, const double* xyz, size_t count, double tolerance, std::string& error);
-
-// Same into a memory buffer (replaces the contents of `out`; throws std::bad_alloc only if the
-// buffer cannot be allocated).
+// Write the buffer to a file with io/atomic_file.h.
 void write_ply_to_memory(const double* xyz, size_t count, double tolerance, std::vector<uint8_t>& out);
 
-// True when write_ply would store these points as float (every coordinate within `tolerance`
+// True when write_ply_to_memory would store these points as float (every coordinate within `tolerance`
 // of its float rounding).
 bool ply_fits_float(const double* xyz, size_t count, double tolerance);
 

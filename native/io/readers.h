@@ -1,7 +1,7 @@
 #pragma once
 // Internal entry points of the format readers.  Each fills `out` (xyz, dropped,
 // format) and throws detail::ParseError with a message that does not yet name
-// the input; io.cpp catches it and adds the name.
+// the input; read_points.cpp catches it and adds the name.
 #include <cstddef>
 #include <cstdint>
 #include <string_view>
