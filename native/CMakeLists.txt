@@ -20,11 +20,17 @@ target_include_directories(ptz_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} PRIVATE ${L
 target_link_libraries(ptz_io PUBLIC ${LZF_LIBRARY})
 target_compile_options(ptz_io PRIVATE ${PTZ_WARNINGS})
 
-add_executable(ptz main.cpp batch.cpp files.cpp cmd_encode.cpp cmd_decode.cpp cmd_info.cpp cmd_bench.cpp)
-# The tool's operator new, which maps large blocks in huge pages (see the file);
-# the sanitizers' runtimes replace that operator themselves.
+# The tool's operator new, which maps large blocks in huge pages (see the file).
+# Only the tool and the allocator's own tests link it: the library keeps the
+# standard allocator.  The sanitizers' runtimes replace that operator themselves.
 if(NOT PTZ_SANITIZE)
-  target_sources(ptz PRIVATE huge_pages.cpp)
+  add_library(ptz_huge_pages OBJECT huge_pages.cpp)
+  target_compile_options(ptz_huge_pages PRIVATE ${PTZ_WARNINGS})
+endif()
+
+add_executable(ptz main.cpp batch.cpp files.cpp cmd_encode.cpp cmd_decode.cpp cmd_info.cpp cmd_bench.cpp)
+if(NOT PTZ_SANITIZE)
+  target_link_libraries(ptz PRIVATE ptz_huge_pages)
 endif()
 target_link_libraries(ptz PRIVATE ptz_encode ptz_io)
 find_package(Threads REQUIRED)

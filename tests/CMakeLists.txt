@@ -6,29 +6,31 @@ set(PTZ_TEST_SOURCES
   ${CMAKE_CURRENT_SOURCE_DIR}/test_corrections.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/test_edge_graph.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/test_hostile.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/test_huge_pages.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/test_io.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/test_predictors_normals.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/test_range_coder.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/test_roundtrip.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/test_spanning_tree.cpp
 )
-# The tool's allocator runs under every test, except with the sanitizers, whose
-# runtimes replace operator new themselves; nor can the tests that cap the address
-# space (test_api_limits.cpp) run under them, whose shadow memory takes terabytes.
+set(PTZ_ALLOCATOR_TEST_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/test_huge_pages.cpp)
+# The tests that cap the address space (test_api_limits.cpp) cannot run under the
+# sanitizers, whose shadow memory takes terabytes; nor is the tool's allocator
+# built there, since their runtimes replace operator new themselves.
 if(PTZ_SANITIZE)
-  list(FILTER PTZ_TEST_SOURCES EXCLUDE REGEX "test_(huge_pages|api_limits)\\.cpp$")
-else()
-  list(APPEND PTZ_TEST_SOURCES ${CMAKE_SOURCE_DIR}/native/huge_pages.cpp)
+  list(FILTER PTZ_TEST_SOURCES EXCLUDE REGEX "test_api_limits\\.cpp$")
+  set(PTZ_ALLOCATOR_TEST_SOURCES)
 endif()
 # A ';' in a test's name splits it, in catch_discover_tests, into names that match
 # no test and pass as empty runs (a test of test_chunks.cpp went unrun that way).
-foreach(src ${PTZ_TEST_SOURCES})
+foreach(src ${PTZ_TEST_SOURCES} ${PTZ_ALLOCATOR_TEST_SOURCES})
   file(STRINGS ${src} bad_names REGEX "TEST_CASE\\(\"[^\"]*;")
   if(bad_names)
     message(FATAL_ERROR "${src}: a test name holds ';', which ctest would split: ${bad_names}")
   endif()
 endforeach()
+
+# The library, the readers and the tool, on the standard allocator as the
+# library's users have it.
 add_executable(ptz_tests ${PTZ_TEST_SOURCES})
 target_link_libraries(ptz_tests PRIVATE ptz_encode ptz_io Catch2::Catch2WithMain)
 target_include_directories(ptz_tests PRIVATE ${CMAKE_SOURCE_DIR}/codec/src)
@@ -40,3 +42,12 @@ target_compile_definitions(ptz_tests PRIVATE
 target_compile_options(ptz_tests PRIVATE ${PTZ_WARNINGS})
 add_dependencies(ptz_tests ptz)
 catch_discover_tests(ptz_tests WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
+
+# The tool's allocator (native/huge_pages.cpp), in a test executable of its own
+# that links it; the tool itself runs on it in test_cli.cpp.
+if(PTZ_ALLOCATOR_TEST_SOURCES)
+  add_executable(ptz_allocator_tests ${PTZ_ALLOCATOR_TEST_SOURCES})
+  target_link_libraries(ptz_allocator_tests PRIVATE ptz_huge_pages Catch2::Catch2WithMain)
+  target_compile_options(ptz_allocator_tests PRIVATE ${PTZ_WARNINGS})
+  catch_discover_tests(ptz_allocator_tests WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
+endif()

@@ -1,6 +1,6 @@
-// The ptz tool's allocator (native/huge_pages.cpp), which this test binary links
-// too, so that every other test here also runs on it.  Not built with the
-// sanitizers, whose runtimes replace operator new themselves.
+// The ptz tool's allocator (native/huge_pages.cpp), which this test executable
+// (ptz_allocator_tests) alone links.  Not built with the sanitizers, whose
+// runtimes replace operator new themselves.
 #include <catch2/catch.hpp>
 
 #include <cstdint>
