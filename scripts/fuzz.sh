@@ -11,7 +11,8 @@
 # Environment: FUZZ_SECONDS (default 60), FUZZ_READER_SECONDS and
 # FUZZ_ROUNDTRIP_SECONDS (default half of FUZZ_SECONDS each), CXX (default clang++),
 # FUZZ_FRESH=1 to start from the seeds again instead of the corpora grown by earlier
-# runs, PTZ_MODELS (default ../shared/models) for seeds made from the real models.
+# runs, PTZ_MODELS (default $PTZ_SHARED_DIR/models, PTZ_SHARED_DIR defaulting to
+# ../shared) for seeds made from the real models.
 #
 # Everything is built in build-fuzz/ (git-ignored):
 #   fuzz_decode      the decoder's target (tests/fuzz/fuzz_decode.cpp + the decoder sources)
@@ -33,7 +34,7 @@ seconds=${FUZZ_SECONDS:-60}
 reader_seconds=${FUZZ_READER_SECONDS:-$((seconds / 2))}
 roundtrip_seconds=${FUZZ_ROUNDTRIP_SECONDS:-$((seconds / 2))}
 cxx=${CXX:-clang++}
-models=${PTZ_MODELS:-$root/../shared/models}
+models=${PTZ_MODELS:-${PTZ_SHARED_DIR:-$root/../shared}/models}
 mkdir -p "$out"
 
 die() { echo "fuzz.sh: $*" >&2; exit 2; }

@@ -1,6 +1,6 @@
 // Tests of the point-file readers, the PLY writer and the atomic file writer
-// (native/io).  Most inputs are built in memory; the shared real-world models are
-// used when present.
+// (native/io).  Most inputs are built in memory; the tests of the shared
+// real-world models are skipped where those are absent.
 // The tests build compressed PCD files themselves; ptz_io keeps liblzf's
 // include folder private, so look for the header in both usual places.
 #if __has_include(<lzf.h>)
@@ -21,6 +21,7 @@
 
 #include "io/atomic_file.h"
 #include "io/io.h"
+#include "skip.h"
 
 namespace fs = std::filesystem;
 using ptz::io::PointSet;
@@ -142,30 +143,7 @@ std::string xyz_pcd_binary(int points) {
   return b.s;
 }
 
-bool shared_models_available() {
-#ifdef PTZ_SHARED_MODELS
-  std::error_code ec;
-  return fs::is_directory(PTZ_SHARED_MODELS, ec);
-#else
-  return false;
-#endif
-}
-
-std::string shared_model(const std::string& file) {
-#ifdef PTZ_SHARED_MODELS
-  return std::string(PTZ_SHARED_MODELS) + "/" + file;
-#else
-  return file;
-#endif
-}
-
-#define SKIP_WITHOUT_SHARED_MODELS()                                        \
-  do {                                                                      \
-    if (!shared_models_available()) {                                       \
-      WARN("shared models folder not found (PTZ_SHARED_MODELS); skipping"); \
-      return;                                                               \
-    }                                                                       \
-  } while (0)
+std::string shared_model(const std::string& file) { return ptz_test::shared_dir("models") + "/" + file; }
 
 // A fresh empty folder under the system temp dir, removed at scope exit.
 struct TempDir {
@@ -958,14 +936,12 @@ TEST_CASE("read_points: an unreadable file is an error", "[io][file]") {
   fs::permissions(path, fs::perms::none);
   if (std::FILE* f = std::fopen(path.c_str(), "rb")) {  // root ignores permissions
     std::fclose(f);
-    WARN("running with permission override (root?); unreadable-file case not testable");
-    return;
+    PTZ_SKIP("this user reads files whatever their permissions (root)");
   }
   require_error(read_file(path), path, "cannot open");
 }
 
 TEST_CASE("read_points: reads the hand-written files in tests/data/io", "[io][file]") {
-#ifdef PTZ_TEST_DATA
   const std::string dir = std::string(PTZ_TEST_DATA) + "/io/";
   Read cube = read_file(dir + "cube-ascii.ply");
   require_points(cube, {0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0, 0, 0, 1, 1, 0, 1, 1, 1, 1, 0, 1, 1});
@@ -977,9 +953,6 @@ TEST_CASE("read_points: reads the hand-written files in tests/data/io", "[io][fi
   require_points(pcd, {0, 0, 1, 0.5, 0, 1, 0.5, 0.5, 1.25}, 1);
   Read csv = read_file(dir + "export.csv");
   require_points(csv, {10.5, 20.25, -3, 11.5, 21.25, -4});
-#else
-  WARN("PTZ_TEST_DATA not defined; skipping");
-#endif
 }
 
 // =============================================================== writer
@@ -1162,50 +1135,50 @@ PointSet check_model(const std::string& file, size_t points, uint64_t dropped, c
 }  // namespace
 
 TEST_CASE("models: bunny.obj has 35947 vertices", "[io][models]") {
-  SKIP_WITHOUT_SHARED_MODELS();
+  PTZ_SKIP_WITHOUT_SHARED("models");
   PointSet p = check_model("bunny.obj", 35947, 0, "obj");
   CHECK(p.xyz[0] == -0.037830);
 }
 
 TEST_CASE("models: bunny-scan00.off has 37706 vertices", "[io][models]") {
-  SKIP_WITHOUT_SHARED_MODELS();
+  PTZ_SKIP_WITHOUT_SHARED("models");
   PointSet p = check_model("bunny-scan00.off", 37706, 0, "off");
   CHECK(p.xyz[0] == -0.167662);
 }
 
 TEST_CASE("models: igea.ply has 134345 float vertices", "[io][models]") {
-  SKIP_WITHOUT_SHARED_MODELS();
+  PTZ_SKIP_WITHOUT_SHARED("models");
   check_model("igea.ply", 134345, 0, "ply-binary_little_endian");
 }
 
 TEST_CASE("models: horse.ply has 48485 vertices among normals", "[io][models]") {
-  SKIP_WITHOUT_SHARED_MODELS();
+  PTZ_SKIP_WITHOUT_SHARED("models");
   check_model("horse.ply", 48485, 0, "ply-binary_little_endian");
 }
 
 TEST_CASE("models: fandisk.off has 6475 vertices", "[io][models]") {
-  SKIP_WITHOUT_SHARED_MODELS();
+  PTZ_SKIP_WITHOUT_SHARED("models");
   check_model("fandisk.off", 6475, 0, "off");
 }
 
 TEST_CASE("models: triceratops.off has 2832 vertices", "[io][models]") {
-  SKIP_WITHOUT_SHARED_MODELS();
+  PTZ_SKIP_WITHOUT_SHARED("models");
   check_model("triceratops.off", 2832, 0, "off");
 }
 
 TEST_CASE("models: kinect-test0.pcd keeps 189198 of 307200 points and drops 118002 NaN holes", "[io][models]") {
-  SKIP_WITHOUT_SHARED_MODELS();
+  PTZ_SKIP_WITHOUT_SHARED("models");
   PointSet p = check_model("kinect-test0.pcd", 189198, 118002, "pcd-binary_compressed");
   CHECK(p.size() + p.dropped == 640 * 480);
 }
 
 TEST_CASE("models: room-scan1.pcd has 112586 points", "[io][models]") {
-  SKIP_WITHOUT_SHARED_MODELS();
+  PTZ_SKIP_WITHOUT_SHARED("models");
   check_model("room-scan1.pcd", 112586, 0, "pcd-binary_compressed");
 }
 
 TEST_CASE("models: terrain-samp11-utm.pcd keeps its large UTM coordinates", "[io][models]") {
-  SKIP_WITHOUT_SHARED_MODELS();
+  PTZ_SKIP_WITHOUT_SHARED("models");
   PointSet p = check_model("terrain-samp11-utm.pcd", 38010, 0, "pcd-binary_compressed");
   CHECK(p.xyz[0] == 512743.625);
   CHECK(p.xyz[1] == 5403547.5);

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "io/io.h"
+#include "skip.h"
 #include "test_util.h"
 
 using namespace ptz_test;
@@ -303,15 +304,14 @@ TEST_CASE("encoder: refuses empty, non-finite and out-of-range input with a mess
 }
 
 TEST_CASE("round trip: every model in ../shared/models, both coders", "[roundtrip][models]") {
-  DIR* dir = opendir(PTZ_SHARED_MODELS);
-  if (!dir) {
-    WARN("skipped: " PTZ_SHARED_MODELS " is absent");
-    return;
-  }
+  PTZ_SKIP_WITHOUT_SHARED("models");
+  const std::string models = ptz_test::shared_dir("models");
+  DIR* dir = opendir(models.c_str());
+  REQUIRE(dir);
   std::vector<std::string> files;
   while (dirent* e = readdir(dir)) {
     std::string n = e->d_name;
-    if (n != "README.md" && n[0] != '.') files.push_back(std::string(PTZ_SHARED_MODELS) + "/" + n);
+    if (n != "README.md" && n[0] != '.') files.push_back(models + "/" + n);
   }
   closedir(dir);
   REQUIRE(!files.empty());
