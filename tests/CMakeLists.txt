@@ -20,6 +20,7 @@ set(PTZ_TEST_SOURCES
   ${CMAKE_CURRENT_SOURCE_DIR}/test_range_coder.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/test_roundtrip.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/test_spanning_tree.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/test_warmup_streams.cpp
 )
 set(PTZ_ALLOCATOR_TEST_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/test_huge_pages.cpp)
 # The tests that cap the address space (test_api_limits.cpp) cannot run under the
@@ -64,7 +65,8 @@ target_include_directories(ptz_tests PRIVATE ${CMAKE_SOURCE_DIR}/codec/src)
 target_compile_definitions(ptz_tests PRIVATE
   PTZ_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
   PTZ_CLI="$<TARGET_FILE:ptz>"
-  PTZ_FUZZ_REGRESSIONS="${CMAKE_CURRENT_SOURCE_DIR}/fuzz/regressions")
+  PTZ_FUZZ_REGRESSIONS="${CMAKE_CURRENT_SOURCE_DIR}/fuzz/regressions"
+  PTZ_WARMUP_STREAMS="${CMAKE_SOURCE_DIR}/wasm/warmup")
 add_dependencies(ptz_tests ptz)
 
 # The tool's allocator (native/huge_pages.cpp), in a test executable of its own

@@ -10,11 +10,31 @@ if(PTZ_WASM_NO_EXCEPTIONS)
   set(PTZ_WASM_EXCEPTION_FLAGS -fno-exceptions)
 endif()
 
-# warmup_streams.h is written by wasm/warmup-streams.mjs, which wasm/build.sh runs first.
-set(PTZ_WARMUP_DIR ${CMAKE_BINARY_DIR}/warmup)
-if(NOT EXISTS ${PTZ_WARMUP_DIR}/warmup_streams.h)
-  message(FATAL_ERROR "${PTZ_WARMUP_DIR}/warmup_streams.h is missing: build with sh wasm/build.sh")
-endif()
+# The warm-up streams (committed in wasm/warmup/ by wasm/warmup-streams.mjs) as C
+# arrays in warmup_streams.h, made here so that this build needs emscripten alone.
+set(PTZ_WARMUP_SOURCE ${CMAKE_CURRENT_SOURCE_DIR}/warmup)
+set(PTZ_WARMUP_DIR ${CMAKE_CURRENT_BINARY_DIR}/warmup)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
+  ${PTZ_WARMUP_SOURCE}/warmup.xyz ${PTZ_WARMUP_SOURCE}/warmup-axial.ptz ${PTZ_WARMUP_SOURCE}/warmup-radial.ptz)
+string(REPEAT "0x..," 24 warmup_row)  # 24 bytes a line
+file(STRINGS ${PTZ_WARMUP_SOURCE}/warmup.xyz warmup_lines)
+list(LENGTH warmup_lines warmup_points)
+set(warmup_header "// Made by wasm/CMakeLists.txt from wasm/warmup/: do not edit.\n#pragma once\n#include <cstdint>\n\n")
+string(APPEND warmup_header "constexpr uint32_t kWarmupPoints = ${warmup_points};\n")
+foreach(coder axial radial)
+  file(READ ${PTZ_WARMUP_SOURCE}/warmup-${coder}.ptz hex HEX)
+  string(LENGTH "${hex}" digits)
+  math(EXPR bytes "${digits} / 2")
+  string(REGEX REPLACE "([0-9a-f][0-9a-f])" "0x\\1," array "${hex}")
+  string(REGEX REPLACE "(${warmup_row})" "\\1\n  " array "${array}")
+  string(SUBSTRING ${coder} 0 1 first)
+  string(TOUPPER ${first} first)
+  string(SUBSTRING ${coder} 1 -1 rest)
+  string(APPEND warmup_header "constexpr uint8_t kWarmup${first}${rest}[${bytes}] = {\n  ${array}\n};\n")
+endforeach()
+file(WRITE ${PTZ_WARMUP_DIR}/warmup_streams.h.new "${warmup_header}")
+# A copy only when it changed, so that reconfiguring rebuilds nothing.
+configure_file(${PTZ_WARMUP_DIR}/warmup_streams.h.new ${PTZ_WARMUP_DIR}/warmup_streams.h COPYONLY)
 
 add_executable(ptz_wasm bindings.cpp)
 target_link_libraries(ptz_wasm PRIVATE ptz_decode)

@@ -1,5 +1,6 @@
 #!/bin/sh
-# Builds the WebAssembly decoder with Debian's emscripten and copies it to web/lib/.
+# Builds the WebAssembly decoder with Debian's emscripten alone (no native build:
+# the warm-up streams are committed in wasm/warmup/) and copies it to web/lib/.
 #   sh wasm/build.sh            (from anywhere; BUILD_DIR overrides build-wasm)
 set -eu
 cd "$(dirname "$0")/.."
@@ -8,15 +9,6 @@ BUILD_DIR=${BUILD_DIR:-build-wasm}
 out="$BUILD_DIR/wasm"
 # A failed link can leave a stale .wasm behind: remove the old outputs first.
 rm -f "$out/ptz_decoder.js" "$out/ptz_decoder.wasm"
-# The warm-up streams (wasm/warmup-streams.mjs) are encoded by the native tool:
-# PTZ names it, else build/ptz, built here if it is not there yet.
-PTZ=${PTZ:-build/ptz}
-if [ ! -x "$PTZ" ]; then
-  [ -f build/CMakeCache.txt ] || cmake -S . -B build -DCMAKE_BUILD_TYPE=Release >/dev/null
-  cmake --build build -j2 --target ptz
-  PTZ=build/ptz
-fi
-node wasm/warmup-streams.mjs "$PTZ" "$BUILD_DIR/warmup"
 emcmake cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=Release
 cmake --build "$BUILD_DIR" -j2 --target ptz_wasm
 mkdir -p web/lib
