@@ -1,19 +1,16 @@
 // Large allocations in transparent huge pages (the ptz tool only; not the library).
 //
 // Encoding touches tens of megabytes of fresh memory, and on a virtual machine
-// every page fault is costly.  Measured on this project's machine, igea, eight
-// interleaved runs each: 7,600 page faults and 0.335 s per encode before, 2,150
-// faults and 0.24 s with this file (and encoder changes of the same hour that
-// removed 8% of its instructions); at 16 M points, where TLB misses add to the
-// faults, 18.7 s against 45.  Linux's default THP mode, "madvise", backs a range
-// with 2 MiB pages only where madvise(MADV_HUGEPAGE) marked it, and a 2 MiB page
-// needs a 2 MiB-aligned range, which malloc's blocks seldom contain.  glibc's
-// glibc.malloc.hugetlb=1 tunable does much the same (2,800 faults on igea), but a
-// program cannot set a tunable for itself, so the tool replaces the global
-// operator new and delete: blocks of 1 MiB and more are mapped on their own,
-// 2 MiB-aligned and marked; smaller ones come from malloc, tuned below.  The codec
-// library is unchanged: it only calls operator new.  Where THP is off, the advice
-// is ignored and the blocks are plain mappings.
+// every page fault is costly; on large clouds TLB misses add to the faults.
+// Linux's default THP mode, "madvise", backs a range with 2 MiB pages only where
+// madvise(MADV_HUGEPAGE) marked it, and a 2 MiB page needs a 2 MiB-aligned range,
+// which malloc's blocks seldom contain.  glibc's glibc.malloc.hugetlb=1 tunable
+// does much the same, but a program cannot set a tunable for itself, so the tool
+// replaces the global operator new and delete: blocks of 1 MiB and more are mapped
+// on their own, 2 MiB-aligned and marked; smaller ones come from malloc, tuned
+// below.  The codec library is unchanged: it only calls operator new.  Where THP
+// is off, the advice is ignored and the blocks are plain mappings.  (The faults
+// and times measured: docs/engineering-log.md, "The tool's allocator".)
 //
 // Every block starts with a header saying which kind it is, so that operator
 // delete, which every block returns through, frees it the right way.  (The
@@ -63,21 +60,15 @@ void* map_aligned(std::size_t n) {
 
 // Smaller blocks come from malloc, tuned to keep and reuse what is freed: by
 // default glibc maps each block over 128 KiB on its own, faulted in afresh each
-// time, and hands freed heap over 128 KiB back to the system.  (igea: the
-// remaining 4,000 faults -> 2,150, encoding about 9% faster, 0.7 MB more resident.)
+// time, and hands freed heap over 128 KiB back to the system.
 //
 // The heap itself then grows in steps of kHeapStep, and every new stretch is marked
 // for huge pages as soon as malloc has taken it (advise_heap, after each malloc,
 // before the block is used; only the page of malloc's own header after the block
 // may already be in), so that the many blocks under kMapFrom fault in 2 MiB at a
-// time too.  A 4 KiB fault costs about 12 us on this project's machine, a 2 MiB one
-// about 130 us (a loop touching one byte per page of a fresh mapping).  igea: 2,676
-// faults -> 1,256 and encoding about 4% faster (median of 10 interleaved runs), for
-// 3 MB more resident (a 2 MiB page is resident whole); the radial coder's table of
-// shells, 3 MB of small blocks, had been a quarter of the faults (the encoder has
-// since stopped building it; the decoder still does).  (glibc's glibc.malloc.hugetlb=1
-// tunable does the same, but a program cannot set it for itself.)  Helper
-// threads' malloc arenas are mappings of their own, and keep 4 KiB pages.
+// time too: one such fault costs far less than the 512 small ones it replaces, for
+// a little more resident memory (a 2 MiB page is resident whole).  Helper threads'
+// malloc arenas are mappings of their own, and keep 4 KiB pages.
 constexpr std::size_t kHeapStep = std::size_t(16) << 20;
 std::atomic<std::uintptr_t> g_heap_advised{0};  // the heap is marked up to here
 
