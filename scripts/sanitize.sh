@@ -48,9 +48,10 @@ echo "== ctest ($compiler, ASan + UBSan)"
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-halt_on_error=1:print_stacktrace=1}
 start=$(date +%s.%N)
-(cd "$dir" && ctest --output-on-failure --no-tests=error)
-rc=$?
+(cd "$dir" && ctest --output-on-failure --no-tests=error) | tee "$dir/ctest.log"
+rc=${PIPESTATUS[0]}
 end=$(date +%s.%N)
 verdict=FAILED; [ $rc -eq 0 ] && verdict=passed
-echo "sanitize.sh: ctest with $compiler $verdict in $(awk "BEGIN { printf \"%.1f\", $end - $start }") s"
+echo "sanitize.sh: ctest with $compiler $verdict in $(awk "BEGIN { printf \"%.1f\", $end - $start }") s;" \
+     "$(grep -c '(Skipped)$' "$dir/ctest.log" || true) tests skipped (listed above)"
 exit $rc

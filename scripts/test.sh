@@ -16,7 +16,10 @@ cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DPTZ_BUILD_TESTS=ON -DPTZ_WERROR
 cmake --build build -j"$(nproc)"
 
 echo "== native tests (ctest)"
-(cd build && ctest --output-on-failure --no-tests=error -j"$(nproc)")
+# Tests whose reference data (PTZ_SHARED_DIR, by default ../shared) is absent are
+# skipped, not passed: ctest lists them; say how many.
+(cd build && ctest --output-on-failure --no-tests=error -j"$(nproc)") | tee build/ctest.log
+echo "ctest: $(grep -c '(Skipped)$' build/ctest.log || true) tests skipped (listed above; ctest -V -R NAME prints why)"
 
 echo "== the native suite again under AddressSanitizer + UndefinedBehaviorSanitizer"
 bash scripts/sanitize.sh
