@@ -40,7 +40,7 @@ const args = process.argv.slice(2);
 let runs = 5, jsonOut = path.join(ROOT, 'test-artifacts', 'compare.json'), only = null;
 for (let i = 0; i < args.length; i++) {
   const a = args[i];
-  const val = (flag) => (a.includes('=') ? a.slice(a.indexOf('=') + 1) : args[++i]);
+  const val = () => (a.includes('=') ? a.slice(a.indexOf('=') + 1) : args[++i]);
   if (a === '--runs' || a.startsWith('--runs=')) runs = Number(val());
   else if (a === '--json-out' || a.startsWith('--json-out=')) jsonOut = path.resolve(val());
   else if (a === '--only' || a.startsWith('--only=')) only = new Set(val().split(','));

@@ -80,7 +80,7 @@ const tmpPly = path.join(tmp, 'out.ply');
  *  decode like the long-lived wasm instance's; with 1 it is a cold first decode. */
 function nativeOnce(file, inProcess = 3) {
   const r = spawnSync(ptzBin(), ['decode', file, '-f', '--raw-grid', tmpPly, '--runs', String(inProcess)],
-                      { encoding: 'utf8', maxBuffer: 1 << 20 });
+    { encoding: 'utf8', maxBuffer: 1 << 20 });
   if (r.error) throw r.error;
   const m = /: (\d+) points? in ([\d.]+) ms/.exec(r.stderr);
   if (r.status !== 0 || !m) throw new Error(`${rel(ptzBin())} decode ${rel(file)} failed (exit ${r.status}): ${r.stderr.trim()}`);

@@ -5,7 +5,7 @@
 // Each scan is a regular range-image-like grid on a curved surface (the kind of
 // cloud ptz is built for), written as binary float PLY.  The CLI runs under
 // /usr/bin/time -v, whose "Maximum resident set size" gives the peak memory.
-import { execFileSync, spawnSync } from 'node:child_process';
+import { spawnSync } from 'node:child_process';
 import fs from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
@@ -56,7 +56,7 @@ for (const millions of sizes) {
   const dec = timed(['decode', out, '--raw-grid', path.join(dir, 'grid.bin'), '-f', '-q']);
   const bytes = fs.statSync(out).size;
   rows.push({ points: n, bytes, bpp: (8 * bytes) / n, encodeSeconds: enc.seconds, encodeRssPerPoint: enc.rss / n,
-              decodeSeconds: dec.seconds, decodeRssPerPoint: dec.rss / n });
+    decodeSeconds: dec.seconds, decodeRssPerPoint: dec.rss / n });
   fs.rmSync(ply); if (!keep) fs.rmSync(out);
   console.error(`measured ${millions}M points`);
 }

@@ -153,8 +153,8 @@ test('truncated, corrupted and foreign bytes give an error message, and the modu
   const cases = {
     empty: new Uint8Array(0),
     'one byte': good.subarray(0, 1),
-    'text': new TextEncoder().encode('ply\nformat ascii 1.0\nelement vertex 3\n'),
-    'zeros': new Uint8Array(4096),
+    text: new TextEncoder().encode('ply\nformat ascii 1.0\nelement vertex 3\n'),
+    zeros: new Uint8Array(4096),
   };
   for (const n of [8, 16, 32, 64, good.length >> 2, good.length >> 1, good.length - 1]) {
     if (n > 0 && n < good.length) cases[`truncated to ${n}`] = good.subarray(0, n);
