@@ -269,23 +269,66 @@ class PTZLoader extends Loader {
   }
 }
 
-// The chunk runs [first, count] to give `workers` workers and the file's point count,
-// from its chunk table (FORMAT.md, sections 1.1 and 1.2); or null for one task: one
-// chunk, one worker, or bytes that are not a well-formed table (the worker then
-// reports the error).
-function chunkRanges(buffer, workers) {
-  if (buffer.byteLength < 68) return null;
+// The container's layout, as FORMAT.md section 1 gives it: a 64-byte header (1.1),
+// one 40-byte entry per chunk (1.2), the chunks' streams, a 4-byte CRC-32 (1.3).
+// All integers little-endian.
+const MAGIC = 0x8950545a; // bytes 89 50 54 5A, read big-endian at offset 0
+const VERSION_MAJOR_AT = 4; // u8; this loader reads the table of version 1
+const CHUNK_COUNT_AT = 20; // u32
+const HEADER_BYTES = 64;
+const CHUNK_ENTRY_BYTES = 40;
+const ENTRY_POINTS_AT = 0; // u64, duplicates included
+const ENTRY_UNIQUE_POINTS_AT = 8; // u64
+const ENTRY_PARTS_AT = 16; // u32
+const ENTRY_TREE_BYTES_AT = 24; // u32
+const ENTRY_GEOMETRY_BYTES_AT = 28; // u32
+const ENTRY_DUPLICATE_BYTES_AT = 32; // u32
+const CHECKSUM_BYTES = 4;
+
+const u64 = (view, at) => view.getUint32(at, true) + view.getUint32(at + 4, true) * 2 ** 32;
+
+/**
+ * The chunk table of a .ptz file (FORMAT.md 1.2), read without decoding anything:
+ * one `{points, uniquePoints, parts, treeBytes, geometryBytes, duplicateBytes}` per
+ * chunk, in file order.  Returns null when the bytes are not a version-1 file whose
+ * table fits and whose stream lengths add up to the bytes between the table and the
+ * checksum; the decoder, which checks everything else (checksum included), then
+ * reports what is wrong.  It is what the loader needs to split a file over its workers.
+ */
+function readChunkTable(buffer) {
+  if (buffer.byteLength < HEADER_BYTES + CHUNK_ENTRY_BYTES + CHECKSUM_BYTES) return null;
   const view = new DataView(buffer);
-  if (view.getUint32(0, false) !== 0x8950545A || view.getUint8(4) !== 1) return null;
-  const chunks = view.getUint32(20, true);
-  if (chunks < 2 || 64 + 40 * chunks + 4 > buffer.byteLength) return null;
-  const points = [];
-  let total = 0;
-  for (let i = 0; i < chunks; i++) {
-    const n = view.getUint32(64 + 40 * i, true) + view.getUint32(64 + 40 * i + 4, true) * 2 ** 32;
-    points.push(n);
-    total += n;
+  if (view.getUint32(0, false) !== MAGIC || view.getUint8(VERSION_MAJOR_AT) !== 1) return null;
+  const count = view.getUint32(CHUNK_COUNT_AT, true);
+  const tableEnd = HEADER_BYTES + CHUNK_ENTRY_BYTES * count;
+  if (count < 1 || tableEnd + CHECKSUM_BYTES > buffer.byteLength) return null;
+  const chunks = [];
+  let streamBytes = 0;
+  for (let i = 0; i < count; i++) {
+    const at = HEADER_BYTES + CHUNK_ENTRY_BYTES * i;
+    const chunk = {
+      points: u64(view, at + ENTRY_POINTS_AT),
+      uniquePoints: u64(view, at + ENTRY_UNIQUE_POINTS_AT),
+      parts: view.getUint32(at + ENTRY_PARTS_AT, true),
+      treeBytes: view.getUint32(at + ENTRY_TREE_BYTES_AT, true),
+      geometryBytes: view.getUint32(at + ENTRY_GEOMETRY_BYTES_AT, true),
+      duplicateBytes: view.getUint32(at + ENTRY_DUPLICATE_BYTES_AT, true),
+    };
+    streamBytes += chunk.treeBytes + chunk.geometryBytes + chunk.duplicateBytes;
+    chunks.push(chunk);
   }
+  return streamBytes === buffer.byteLength - tableEnd - CHECKSUM_BYTES ? chunks : null;
+}
+
+// The chunk runs [first, count] to give `workers` workers and the file's point count;
+// or null for one task: one chunk, one worker, or bytes that are not a well-formed
+// table (the worker then reports the error).
+function chunkRanges(buffer, workers) {
+  const table = readChunkTable(buffer);
+  if (!table || table.length < 2) return null;
+  const chunks = table.length;
+  const points = table.map((c) => c.points);
+  const total = points.reduce((a, b) => a + b, 0);
   const parts = Math.min(workers, chunks);
   const ranges = [];
   let first = 0, done = 0;
@@ -337,4 +380,4 @@ function joinParts(parts, quantized, joined) {
   };
 }
 
-export { PTZLoader };
+export { PTZLoader, readChunkTable };

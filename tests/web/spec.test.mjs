@@ -10,7 +10,8 @@ import fs from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
 import { ROOT, findPoints, hasNative, nativeInfo, nativeRawGrid, ptzBin, ptzFiles } from '../../tools/ptz-node.mjs';
-import { decode, crc32 } from '../../tools/spec-decoder.mjs';
+import { decode, crc32, readHeader } from '../../tools/spec-decoder.mjs';
+import { readChunkTable } from '../../web/PTZLoader.js';
 
 const CORPUS = path.join(ROOT, 'tests', 'fuzz', 'corpus');
 let models, corpus, tmp, chunked;
@@ -93,6 +94,42 @@ test('fuzz seed corpus (tests/fuzz/corpus/*.ptz): spec decoder = native decoder'
 test('a file encoded now with --chunk-points 20000 (several chunks) matches', () => {
   const h = assertSameAsNative(chunked);
   assert.ok(h.chunk_count > 1, `expected several chunks, got ${h.chunk_count}`);
+});
+
+// PTZLoader splits a file of several chunks over its workers from the chunk table, which
+// it reads itself (readChunkTable): it must read what the clean-room decoder reads.
+test('PTZLoader.readChunkTable reads the chunk table as the spec decoder does, and refuses a malformed one', () => {
+  const buffer = (u8) => u8.slice().buffer;
+  let several = 0;
+  for (const file of [...models, ...corpus, chunked]) {
+    const bytes = read(file);
+    const expected = readHeader(bytes).chunks.map((c) => ({
+      points: c.points, uniquePoints: c.unique_points, parts: c.parts,
+      treeBytes: c.tree_bytes, geometryBytes: c.geometry_bytes, duplicateBytes: c.duplicate_bytes,
+    }));
+    assert.deepEqual(readChunkTable(buffer(bytes)), expected, path.relative(ROOT, file));
+    if (expected.length > 1) several++;
+  }
+  assert.ok(several >= 2, `only ${several} files of several chunks`);
+
+  const good = read(chunked);
+  const count = new DataView(good.buffer).getUint32(20, true);
+  const edit = (fn) => { const b = good.slice(); fn(new DataView(b.buffer)); return b.buffer; };
+  const malformed = {
+    'bad magic': edit((v) => v.setUint8(1, 0)),
+    'version 2': edit((v) => v.setUint8(4, 2)),
+    'chunk_count 0': edit((v) => v.setUint32(20, 0, true)),
+    'chunk_count past the end of the file': edit((v) => v.setUint32(20, good.length, true)),
+    'chunk_count one more': edit((v) => v.setUint32(20, count + 1, true)),
+    'tree_bytes + 1': edit((v) => v.setUint32(64 + 24, v.getUint32(64 + 24, true) + 1, true)),
+    'last chunk duplicate_bytes + 1': edit((v) => v.setUint32(64 + 40 * (count - 1) + 32, 1, true)),
+    'one byte appended': (() => { const b = new Uint8Array(good.length + 1); b.set(good); return b.buffer; })(),
+    'the header only': buffer(good.subarray(0, 64)),
+    empty: new ArrayBuffer(0),
+  };
+  for (const [what, b] of Object.entries(malformed)) assert.equal(readChunkTable(b), null, what);
+  // Fields it does not need are not its business: the decoder checks them.
+  assert.equal(readChunkTable(edit((v) => v.setUint32(64 + 16, 0, true)))[0].parts, 0, 'parts 0 is read as it stands');
 });
 
 test('corrupt input throws: truncations, a flipped byte, bad magic, wrong version', () => {
