@@ -4,6 +4,7 @@
 // models/build.sh).  One command; prints markdown tables and writes JSON.
 //
 //   node bench/compare.mjs [--runs N (5)] [--json-out FILE (test-artifacts/compare.json)] [--only a,b]
+//                          [--md-out FILE (docs/benchmarks/compare.md; - for none; none by default with --only)]
 //
 // Per model (everything runs one process at a time, nothing in parallel):
 //   ptz       `build/ptz encode SRC -b 12 --coder axial|radial|auto` (under /usr/bin/time -v).
@@ -33,10 +34,12 @@ import path from 'node:path';
 import { spawn, spawnSync } from 'node:child_process';
 import { createRequire } from 'node:module';
 import { ROOT, WASM_BIN, WASM_JS, loadDecoder, median, ptzBin } from '../tools/ptz-node.mjs';
+import { formatReport, reportFile, takeMdOut, writeReport } from './report.mjs';
 
 const BITS = 12;
 const WARMUP = 2;
 const args = process.argv.slice(2);
+const mdOut = takeMdOut(args);
 let runs = 5, jsonOut = path.join(ROOT, 'test-artifacts', 'compare.json'), only = null;
 for (let i = 0; i < args.length; i++) {
   const a = args[i];
@@ -45,7 +48,8 @@ for (let i = 0; i < args.length; i++) {
   else if (a === '--json-out' || a.startsWith('--json-out=')) jsonOut = path.resolve(val());
   else if (a === '--only' || a.startsWith('--only=')) only = new Set(val().split(','));
   else if (a === '-h' || a === '--help') {
-    console.log('usage: node bench/compare.mjs [--runs N (5)] [--json-out FILE (test-artifacts/compare.json)] [--only NAME,NAME]');
+    console.log('usage: node bench/compare.mjs [--runs N (5)] [--json-out FILE (test-artifacts/compare.json)] [--only NAME,NAME] ' +
+      '[--md-out FILE (docs/benchmarks/compare.md; - for none)]');
     process.exit(0);
   } else { console.error(`compare: unknown argument ${a}`); process.exit(2); }
 }
@@ -410,14 +414,35 @@ const rate = (x) => (x >= 1e6 ? `${(x / 1e6).toFixed(2)}M` : `${(x / 1e3).toFixe
 const bold = (x, best) => (x !== null && x <= best ? `**${f(x)}**` : f(x));
 const mark = (r, q, key) => (q && q.N !== r.N ? `${f(q.bpp)}†` : f(r.bpp[key]));
 
+const T = totals;
 const lines = [];
-lines.push(`# ptz vs Draco / G-PCC / gzip / brotli, ${BITS} bits per coordinate`);
-lines.push('');
-lines.push(`machine: ${machine.nproc} CPUs (nproc), ${machine.arch}, ${machine.cpuModel}; Node ${machine.node}; ${machine.ptz} (${ptzSource.path} of ${ptzSource.mtime}); ` +
-  `date ${started.toISOString()}; load average (1/5/15 min) before ${loadBefore.join(' ')}, after ${loadAfter.join(' ')}; ` +
+lines.push(`${machine.ptz} (${ptzSource.path} of ${ptzSource.mtime}); ` +
+  `load average (1/5/15 min) before ${loadBefore.join(' ')}, after ${loadAfter.join(' ')}; ` +
   `${seconds.toFixed(0)} s.`);
 lines.push(`Speed figures are noisy (shared machine, one run of this script): compare only ratios within the run. ` +
   `Decode and encode = median of ${runs} interleaved rounds.`);
+lines.push('');
+// The one table the README quotes: sizes against every anchor, and speed as ratios to
+// Draco measured in this run (> 1: ptz faster).
+lines.push(`## Summary (bits per point; speed as ptz / Draco kd in this run, > 1 = ptz faster)`);
+lines.push('');
+lines.push('| model | points | ptz | paper | Draco | G-PCC | decode native | decode WASM | encode |');
+lines.push('|---|---:|---:|---:|---:|---:|---:|---:|---:|');
+for (const r of rows) {
+  const b = r.bpp, draco = Math.min(b.dracoSeq, b.dracoKd), best = Math.min(b.ptzAuto, draco, b.gpccQuoted ?? Infinity);
+  const gpccCell = r.gpcc ? (r.gpcc.N !== r.N ? `${f(r.gpcc.bpp)}†` : bold(b.gpccQuoted, best)) : '–';
+  lines.push(`| ${r.name}${r.set === 'demo' ? ' (demo)' : ''} | ${r.N} | ${bold(b.ptzAuto, best)} | ${mark(r, r.paper, 'paper')} | ` +
+    `${bold(draco, best)} | ${gpccCell} | ${f(r.decodeRatio.nativeVsDracoKd)} | ${f(r.decodeRatio.wasmVsDracoKd)} | ` +
+    `${f(ratio(r.encode.ptzAuto.pointsPerS, r.encode.dracoKd.pointsPerS))} |`);
+}
+lines.push(`| **all** | ${totPoints} | | | | | ${f(ratio(T.ptzNative.mpps, T.dracoKd.mpps))} | ${f(ratio(T.ptzWasm.mpps, T.draco3dKd.mpps))} | ` +
+  `${f(ratio(T.encode_ptzAuto.pointsPerS, T.encode_dracoKd.pointsPerS))} |`);
+lines.push('');
+lines.push('ptz = `ptz encode -b 12` (auto coder); paper = min(axial, radial) of its Tables 1-2, quoted; Draco = the smaller of ' +
+  '`draco_encoder -qp 12 -cl 0` and `-cl 7` on the same quantised points; G-PCC = TMC13 v23 best, quoted; bold = smallest; ' +
+  '† = quoted for another point count. Speeds: decode native = `ptz decode` against `draco_decoder` (kd, -cl 7); decode WASM = ' +
+  `ptz's module against draco3d in Node; encode = whole processes, ptz auto against draco_encoder -cl 7; each the median of ${runs} ` +
+  'interleaved rounds; all = all points / summed medians. Details in the tables below.');
 lines.push('');
 lines.push(`## Bits per point (8 x bytes / N, the same N for every column; bold = smallest of ptz auto / Draco / G-PCC)`);
 lines.push('');
@@ -450,7 +475,6 @@ for (const r of rows) {
     `${spd(withN(r, 'dracoKd'), 1)} | ${spd(withN(r, 'dracoSeq'), 1)} | ${f(q.nativeVsDracoKd)} | ${f(q.nativeVsDracoSeq)} | ` +
     `${f(r.decode.ptzWasm.mpps)} | ${f(r.decode.draco3dKd.mpps)} | ${f(r.decode.draco3dSeq.mpps)} | ${f(q.wasmVsDracoKd)} | ${f(q.wasmVsDracoSeq)} |`);
 }
-const T = totals;
 lines.push(`| **total** | ${totPoints} | ${f(T.ptzNative.mpps)} | ${f(T.ptzNative1.mpps)} | ${f(T.dracoKd.mpps)} | ${f(T.dracoSeq.mpps)} | ` +
   `${f(ratio(T.ptzNative.mpps, T.dracoKd.mpps))} | ${f(ratio(T.ptzNative.mpps, T.dracoSeq.mpps))} | ${f(T.ptzWasm.mpps)} | ` +
   `${f(T.draco3dKd.mpps)} | ${f(T.draco3dSeq.mpps)} | ${f(ratio(T.ptzWasm.mpps, T.draco3dKd.mpps))} | ${f(ratio(T.ptzWasm.mpps, T.draco3dSeq.mpps))} |`);
@@ -511,7 +535,9 @@ if (warnings.length) {
   lines.push('Notes:');
   for (const w of warnings) lines.push(`- ${w}`);
 }
-console.log(lines.join('\n'));
+const report = formatReport(`ptz vs Draco / G-PCC / gzip / brotli, ${BITS} bits per coordinate`, lines.join('\n'), { started });
+console.log(report);
+writeReport(reportFile(mdOut, 'compare', only !== null), report);
 
 const result = {
   generated: started.toISOString(), bits: BITS, runs, warmup: WARMUP, seconds: +seconds.toFixed(1), machine,

@@ -3,7 +3,7 @@
 // for every models/out/*.ptz.  Each figure is the median of N timed runs after a warm-up, in
 // million points per second.
 //
-//   node bench/decode_speed.mjs [--runs 7] [--warmup 2] [--no-browser]
+//   node bench/decode_speed.mjs [--runs 7] [--warmup 2] [--no-browser] [--md-out FILE (docs/benchmarks/decode_speed.md; - for none)]
 //
 // What each column times:
 //   native   `build/ptz decode --runs 3` (or $PTZ); the median ms it prints on stderr, measured inside
@@ -23,15 +23,19 @@
 //            decode() (grid + dequantise to float32) + copy out + release() per run.
 // Native and Node runs alternate run by run within each model, so machine load hits both alike;
 // the browser pass (one page, one worker, models in the same order) follows.
-// Prints a markdown table; writes the same as JSON to test-artifacts/decode_speed.json.
+// Prints markdown tables, also written to docs/benchmarks/decode_speed.md; the same as JSON in
+// test-artifacts/decode_speed.json.
 import fs from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
 import { spawnSync } from 'node:child_process';
 import { createRequire } from 'node:module';
 import { ROOT, WASM_BIN, WASM_JS, hasNative, median, ptzBin, ptzFiles } from '../tools/ptz-node.mjs';
+import { formatReport, reportFile, takeMdOut, writeReport } from './report.mjs';
 
+const started = new Date();
 const args = process.argv.slice(2);
+const mdOut = takeMdOut(args);
 let runs = 7, warmup = 2, withBrowser = true;
 for (let i = 0; i < args.length; i++) {
   const a = args[i];
@@ -41,7 +45,7 @@ for (let i = 0; i < args.length; i++) {
   else if (a.startsWith('--warmup=')) warmup = Number(a.slice(9));
   else if (a === '--no-browser') withBrowser = false;
   else if (a === '--help' || a === '-h') {
-    console.log('usage: node bench/decode_speed.mjs [--runs N (7)] [--warmup N (2)] [--no-browser]');
+    console.log('usage: node bench/decode_speed.mjs [--runs N (7)] [--warmup N (2)] [--no-browser] [--md-out FILE (docs/benchmarks/decode_speed.md; - for none)]');
     process.exit(0);
   } else { console.error(`decode_speed: unknown argument ${a}`); process.exit(2); }
 }
@@ -266,7 +270,9 @@ const lines = [
     (loadAvg.afterBrowser ? `, after browser ${loadAvg.afterBrowser.join(' ')}` : '') + `; ${os.cpus().length} CPUs.`,
   ...warnings.map((w) => `WARNING: ${w}`),
 ];
-console.log(lines.join('\n'));
+const report = formatReport('ptz decode speed: native, WASM in Node, WASM in a browser worker', lines.join('\n'), { started });
+console.log(report);
+writeReport(reportFile(mdOut, 'decode_speed'), report);
 
 const result = {
   generated: new Date().toISOString(), runs, warmup,

@@ -11,7 +11,8 @@
 //   - draco3d cold:   the same as ptz cold, with the npm draco3d decoder and NAME.drc;
 //   - ptz steady:     the second decode of the cold process, for reference.
 // Each decode includes copying the positions out, as in the viewer's worker.  Medians.
-//   node bench/first_decode.mjs [--runs 5] [NAME ...]     (NAME.ptz / NAME.drc in models/out)
+//   node bench/first_decode.mjs [--runs 5] [--md-out FILE] [NAME ...]     (NAME.ptz / NAME.drc in models/out)
+// Markdown on stdout, also written to docs/benchmarks/first_decode.md (with NAMEs: only with --md-out).
 import { execFileSync } from 'node:child_process';
 import fs from 'node:fs';
 import path from 'node:path';
@@ -19,6 +20,7 @@ import { fileURLToPath } from 'node:url';
 import {
   MODELS_OUT, decodeDracoFloats, decodePtzFloats, findPoints, loadDecoder, loadDraco, median, nativeInfo,
 } from '../tools/ptz-node.mjs';
+import { formatReport, reportFile, takeMdOut, writeReport } from './report.mjs';
 
 async function child(kind, file) {
   const bytes = fs.readFileSync(file);
@@ -45,19 +47,25 @@ if (process.argv[2] === '--child') {
   process.exit(0);
 }
 
+const started = new Date();
 const args = process.argv.slice(2);
+const mdOut = takeMdOut(args);
 let runs = 5;
 const names = [];
 for (let i = 0; i < args.length; i++) {
   if (args[i] === '--runs') runs = Math.max(1, Number(args[++i]));
   else names.push(args[i]);
 }
+const partial = names.length > 0;
 if (!names.length) names.push('igea', 'bunny', 'kinect-test0', 'room-scan1');
 const run = (kind, file) => JSON.parse(execFileSync(process.execPath, [fileURLToPath(import.meta.url), '--child', kind, file]).toString());
 
-console.log(`First decode in a fresh Node ${process.version} process, median of ${runs} (ms)\n`);
-console.log('| model | points | ptz cold | ptz after warmUp() | warmUp() itself | draco3d cold | ptz steady | cold / warmed up |');
-console.log('|---|---:|---:|---:|---:|---:|---:|---:|');
+const lines = [
+  `Fresh Node ${process.version} processes, median of ${runs}, ms per decode (positions copied out).`,
+  '',
+  '| model | points | ptz cold | ptz after warmUp() | warmUp() itself | draco3d cold | ptz steady | cold / warmed up |',
+  '|---|---:|---:|---:|---:|---:|---:|---:|',
+];
 for (const name of names) {
   const ptzFile = path.join(MODELS_OUT, `${name}.ptz`), dracoFile = path.join(MODELS_OUT, `${name}.drc`);
   if (!fs.existsSync(ptzFile)) { console.error(`first_decode: ${ptzFile} missing (sh models/build.sh)`); process.exit(1); }
@@ -71,5 +79,9 @@ for (const name of names) {
   }
   const points = findPoints(nativeInfo(ptzFile));
   const f = (a) => (a.length ? median(a).toFixed(1) : '–');
-  console.log(`| ${name} | ${points} | ${f(t.cold)} | ${f(t.warm)} | ${f(t.warmUp)} | ${f(t.draco)} | ${f(t.steady)} | ${(median(t.cold) / median(t.warm)).toFixed(2)} |`);
+  lines.push(`| ${name} | ${points} | ${f(t.cold)} | ${f(t.warm)} | ${f(t.warmUp)} | ${f(t.draco)} | ${f(t.steady)} | ${(median(t.cold) / median(t.warm)).toFixed(2)} |`);
+  process.stderr.write(`first_decode: ${name} done\n`);
 }
+const report = formatReport('The first decode in a fresh WebAssembly instance', lines.join('\n'), { started });
+console.log(report);
+writeReport(reportFile(mdOut, 'first_decode', partial), report);

@@ -1,6 +1,9 @@
 // Large synthetic scans: encode and decode time and peak memory per point.
 //
-//   node bench/large_scan.mjs [--sizes 1,4,16] [--keep]      sizes in millions of points
+//   node bench/large_scan.mjs [--sizes 1,4,16] [--keep] [--md-out FILE]      sizes in millions of points
+//
+// Markdown on stdout, also written to docs/benchmarks/large_scan.md (with other --sizes:
+// only with --md-out).
 //
 // Each scan is a regular range-image-like grid on a curved surface (the kind of
 // cloud ptz is built for), written as binary float PLY.  The CLI runs under
@@ -9,8 +12,11 @@ import { spawnSync } from 'node:child_process';
 import fs from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
+import { formatReport, reportFile, takeMdOut, writeReport } from './report.mjs';
 
+const started = new Date();
 const args = process.argv.slice(2);
+const mdOut = takeMdOut(args);
 let sizes = [1, 4, 16];
 const keep = args.includes('--keep');
 const i = args.indexOf('--sizes');
@@ -62,13 +68,19 @@ for (const millions of sizes) {
 }
 const base = rows[0];
 const nlogn = (n) => n * Math.log2(n);
-console.log(`ptz on synthetic regular scans, ${os.cpus().length} cores, ${new Date().toISOString().slice(0, 10)}; times are wall clock of the whole CLI run (read, encode, write)\n`);
-console.log('| points | bits/pt | encode s | encode Mpt/s | time / (N log N) vs first | encode peak B/pt | decode s | decode peak B/pt |');
-console.log('|---:|---:|---:|---:|---:|---:|---:|---:|');
+const lines = [
+  'Times are the wall clock of the whole CLI run (read, encode, write), under `/usr/bin/time -v`.',
+  '',
+  '| points | bits/pt | encode s | encode Mpt/s | time / (N log N) vs first | encode peak B/pt | decode s | decode peak B/pt |',
+  '|---:|---:|---:|---:|---:|---:|---:|---:|',
+];
 for (const r of rows)
-  console.log(`| ${r.points} | ${r.bpp.toFixed(2)} | ${r.encodeSeconds.toFixed(2)} | ${(r.points / r.encodeSeconds / 1e6).toFixed(2)} | ` +
+  lines.push(`| ${r.points} | ${r.bpp.toFixed(2)} | ${r.encodeSeconds.toFixed(2)} | ${(r.points / r.encodeSeconds / 1e6).toFixed(2)} | ` +
     `${((r.encodeSeconds / nlogn(r.points)) / (base.encodeSeconds / nlogn(base.points))).toFixed(2)} | ` +
     `${r.encodeRssPerPoint.toFixed(0)} | ${r.decodeSeconds.toFixed(2)} | ${r.decodeRssPerPoint.toFixed(0)} |`);
 fs.mkdirSync('test-artifacts', { recursive: true });
 fs.writeFileSync('test-artifacts/large_scan.json', JSON.stringify(rows, null, 2));
 if (!keep) fs.rmSync(dir, { recursive: true, force: true });
+const report = formatReport('ptz on large synthetic regular scans', lines.join('\n'), { started });
+console.log(report);
+writeReport(reportFile(mdOut, 'large_scan', sizes.join(',') !== '1,4,16'), report);

@@ -3,7 +3,7 @@
 // takes a run of the file's chunks each (PTZLoader splits a file of several chunks
 // over its workers, and joins the parts in order).
 //
-//   node bench/worker_split.mjs [--points 4000000] [--runs 5] [--workers 2,4]
+//   node bench/worker_split.mjs [--points 4000000] [--runs 5] [--workers 2,4] [--md-out FILE]
 //
 // The scan is bench/large_scan.mjs's synthetic range-image sheet, encoded with the
 // default chunking (a chunk per million points).  In headless Chromium (tools/browser.mjs),
@@ -14,7 +14,8 @@
 //           positions out of wasm memory (info.copyMs).
 // Each loader decodes once, untimed, before the rounds (its workers then have the module
 // warm and their memory grown), and the medians of the timed rounds are printed as
-// markdown; the JSON goes to test-artifacts/worker_split.json.  Only ratios measured in
+// markdown, also written to docs/benchmarks/worker_split-<points>.md (e.g. worker_split-4M.md);
+// the JSON goes to test-artifacts/worker_split.json.  Only ratios measured in
 // the same run mean anything on a shared machine.
 import { execFileSync } from 'node:child_process';
 import fs from 'node:fs';
@@ -23,14 +24,17 @@ import path from 'node:path';
 import { launch, newPage, settle } from '../tools/browser.mjs';
 import { ROOT, hasNative, median, ptzBin } from '../tools/ptz-node.mjs';
 import { serve } from '../tools/serve.mjs';
+import { formatReport, reportFile, takeMdOut, writeReport } from './report.mjs';
 
+const started = new Date();
 const args = process.argv.slice(2);
+const mdOut = takeMdOut(args);
 let points = 4000000, runs = 5, pools = [2, 4];
 for (let i = 0; i < args.length; i++) {
   if (args[i] === '--points') points = Number(args[++i]);
   else if (args[i] === '--runs') runs = Number(args[++i]);
   else if (args[i] === '--workers') pools = args[++i].split(',').map(Number);
-  else { console.error('usage: node bench/worker_split.mjs [--points N] [--runs N] [--workers 2,4]'); process.exit(2); }
+  else { console.error('usage: node bench/worker_split.mjs [--points N] [--runs N] [--workers 2,4] [--md-out FILE]'); process.exit(2); }
 }
 if (!(points >= 1 && runs >= 1 && pools.every((n) => Number.isInteger(n) && n >= 1))) {
   console.error('worker_split: --points and --runs must be positive, --workers whole numbers'); process.exit(2);
@@ -92,14 +96,21 @@ const rows = result.sizes.map((limit, i) => {
     copyMs: median(t.copy) };
 });
 const base = rows[0];
-console.log(`${points.toLocaleString('en-US')}-point sheet, ${chunks} chunks, ${bytes.length.toLocaleString('en-US')} bytes; ` +
-  `headless Chromium, median of ${runs} rounds (${new Date().toISOString()}, ${os.cpus().length} cores)\n`);
-console.log('| workers | parseAsync, ms | M points/s | slowest worker: decode, copy out, ms | speed-up (wall) |');
-console.log('|---:|---:|---:|---:|---:|');
+const lines = [
+  `${points.toLocaleString('en-US')}-point sheet, ${chunks} chunks, ${bytes.length.toLocaleString('en-US')} bytes; ` +
+    `headless Chromium, median of ${runs} rounds.`,
+  '',
+  '| workers | parseAsync, ms | M points/s | slowest worker: decode, copy out, ms | speed-up (wall) |',
+  '|---:|---:|---:|---:|---:|',
+];
 for (const r of rows)
-  console.log(`| ${r.workers} | ${r.wallMs.toFixed(1)} | ${(r.points / r.wallMs / 1000).toFixed(2)} | ` +
+  lines.push(`| ${r.workers} | ${r.wallMs.toFixed(1)} | ${(r.points / r.wallMs / 1000).toFixed(2)} | ` +
     `${r.decodeMs.toFixed(1)}, ${r.copyMs.toFixed(1)} | ` +
     `${(base.wallMs / r.wallMs).toFixed(2)}x |`);
 fs.mkdirSync(path.join(ROOT, 'test-artifacts'), { recursive: true });
 fs.writeFileSync(path.join(ROOT, 'test-artifacts', 'worker_split.json'),
   JSON.stringify({ date: new Date().toISOString(), points, chunks, bytes: bytes.length, runs, rows }, null, 2));
+const size = points % 1e6 === 0 ? `${points / 1e6}M` : String(points);
+const report = formatReport(`A ${size}-point scan decoded by PTZLoader over several workers`, lines.join('\n'), { started });
+console.log(report);
+writeReport(reportFile(mdOut, `worker_split-${size}`), report);
