@@ -57,7 +57,10 @@ if (!Number.isInteger(runs) || runs < 1 || runs > 1000) { console.error('compare
 
 const rel = (p) => path.relative(ROOT, p);
 const log = (s) => process.stderr.write(`compare: ${s}\n`);
-const SHARED = path.resolve(ROOT, '..', 'shared');
+// The reference data: $PTZ_SHARED_DIR, as for the native tests, else ../shared beside the
+// repository (a git worktree elsewhere can point at it).
+const SHARED = process.env.PTZ_SHARED_DIR ? path.resolve(process.env.PTZ_SHARED_DIR) : path.resolve(ROOT, '..', 'shared');
+const SHARED_SHOWN = path.relative(ROOT, SHARED);
 const TIME = '/usr/bin/time';
 
 // ---- preconditions -------------------------------------------------------------------------
@@ -455,8 +458,8 @@ for (const r of rows) {
     `${r.gpcc ? (r.gpcc.N !== r.N ? `${f(r.gpcc.bpp)}†` : bold(b.gpccQuoted, best)) : '–'} | ${f(b.gzip)} | ${f(b.brotli)} |`);
 }
 lines.push('');
-lines.push('Quoted = not run here: paper = min(axial, radial) of ../shared/paper-table.tsv; G-PCC = best_bpp of ' +
-  '../shared/anchors/gpcc.tsv (TMC13 v23, lossless geometry). † = quoted for a different N (so a different point set): ' +
+lines.push(`Quoted = not run here: paper = min(axial, radial) of ${SHARED_SHOWN}/paper-table.tsv; G-PCC = best_bpp of ` +
+  `${SHARED_SHOWN}/anchors/gpcc.tsv (TMC13 v23, lossless geometry). † = quoted for a different N (so a different point set): ` +
   rows.filter((r) => (r.paper && r.paper.N !== r.N) || (r.gpcc && r.gpcc.N !== r.N))
     .map((r) => `${r.name} here ${r.N}${r.paper && r.paper.N !== r.N ? `, paper ${r.paper.N}` : ''}${r.gpcc && r.gpcc.N !== r.N ? `, G-PCC ${r.gpcc.N}` : ''}`)
     .join('; ') + (rows.some((r) => (r.paper && r.paper.N !== r.N) || (r.gpcc && r.gpcc.N !== r.N)) ? '.' : 'none.'));
