@@ -12,10 +12,16 @@ set(PTZ_DECODE_SOURCES
   src/symbol_stream.cpp
 )
 set(PTZ_ENCODE_SOURCES
+  src/chunking.cpp
+  src/duplicates.cpp
   src/edge_graph.cpp
-  src/spanning_tree.cpp
+  src/encode_limits.cpp
   src/encoder.cpp
+  src/morton_order.cpp
   src/rate.cpp
+  src/spanning_tree.cpp
+  src/stream_writer.cpp
+  src/tree_search.cpp
 )
 
 add_library(ptz_decode STATIC ${PTZ_DECODE_SOURCES})

@@ -1,5 +1,5 @@
-// Wall time per stage, for the encoder's EncodeStats: lap(seconds) adds the time
-// since the clock started or since the last lap.
+// Wall time per stage of the encoder, for its optional profile: lap(seconds) adds
+// the time since the clock started or since the last lap.
 #pragma once
 #include <chrono>
 
@@ -15,6 +15,22 @@ class StageClock {
 
  private:
   std::chrono::steady_clock::time_point mark_ = std::chrono::steady_clock::now();
+};
+
+// Seconds spent in each stage (see EncodeProfile).
+struct StageTimes {
+  double quantize = 0, graph = 0, forest = 0, streams = 0;
+  double neighbours = 0, rows = 0, bounds = 0;  // the graph's three parts
+  StageTimes& operator+=(const StageTimes& o) {
+    quantize += o.quantize;
+    graph += o.graph;
+    forest += o.forest;
+    streams += o.streams;
+    neighbours += o.neighbours;
+    rows += o.rows;
+    bounds += o.bounds;
+    return *this;
+  }
 };
 
 }  // namespace ptz
