@@ -17,6 +17,7 @@ set(PTZ_ENCODE_SOURCES
   src/edge_graph.cpp
   src/encode_limits.cpp
   src/encoder.cpp
+  src/knn.cpp
   src/morton_order.cpp
   src/rate.cpp
   src/spanning_tree.cpp

@@ -1,18 +1,15 @@
 // Steps 1 and 2 of the paper: the minimum spanning tree bound L and the graph of
 // edges no longer than L, over the unique quantised points.
 //
-// Each point keeps at most kNeighbours nearest others (by exact distance, equal
-// distances in the order of a grid of cells that finds them; a k-d tree, nanoflann,
-// answers for outliers far from every block of cells: see edge_graph.cpp).  This bounds
-// the graph at kNeighbours * N edges, so dense patches of a sparse scan cannot blow
-// it up, and it defines the parts of the spanning forest: the connected components
-// of this k-nearest-neighbour graph.
-// Points whose nearest kNeighbours all lie in their own cluster are a part far from
-// the rest and get a tree of their own instead of one long edge.  Within a part, L
-// is the longest edge of the part's minimum spanning tree over the kNN edges: the
-// least length whose edges connect the part, found without the tree (see
-// bottlenecks in edge_graph.cpp).  The part's graph keeps its kNN edges no longer
-// than L.
+// Each point keeps at most k nearest others (knn).  This bounds the graph at k N
+// edges, so dense patches of a sparse scan cannot blow it up, and it defines the
+// parts of the spanning forest: the connected components of this
+// k-nearest-neighbour graph.  Points whose nearest k all lie in their own cluster
+// are a part far from the rest and get a tree of their own instead of one long
+// edge.  Within a part, L is the longest edge of the part's minimum spanning tree
+// over the kNN edges: the least length whose edges connect the part, found without
+// the tree (see bottlenecks in edge_graph.cpp).  The part's graph keeps its kNN
+// edges no longer than L.
 #pragma once
 #include <cstdint>
 #include <vector>
@@ -44,12 +41,13 @@ struct EdgeGraph {
 // `points` must be distinct.  Every tie (equally near neighbours, the parts'
 // numbering and roots) is broken by `rank`, a permutation of the point indices, or
 // by index where it is empty, except among the neighbours of the few outliers the
-// k-d tree answers for, which come in its own order: the graph of points stored in one order and ranked in
-// another is that of the points stored in rank order, renumbered.  (The encoder
-// stores them in Morton order, for locality, and ranks them in (x, y, z) order.)
-// Parts are numbered by their smallest rank, and that point is the part's root.
-// The neighbour search runs on up to `threads` threads; the graph is the same
-// for any number.  `times`, if given, receives the wall time of each part.
+// k-d tree answers for, which come in its own order: the graph of points stored in
+// one order and ranked in another is that of the points stored in rank order,
+// renumbered.  (The encoder stores them in Morton order, for locality, and ranks
+// them in (x, y, z) order.)  Parts are numbered by their smallest rank, and that
+// point is the part's root.  The neighbour search runs on up to `threads` threads;
+// the graph is the same for any number.  `times`, if given, receives the wall time
+// of each part.
 struct GraphTimes {
   double neighbours = 0, rows = 0, bounds = 0;  // seconds
 };
