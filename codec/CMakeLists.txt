@@ -6,6 +6,7 @@ set(PTZ_DECODE_SOURCES
   src/container.cpp
   src/corrections.cpp
   src/decoder.cpp
+  src/describe.cpp
   src/predictors.cpp
   src/quantize.cpp
   src/range_coder.cpp

@@ -87,7 +87,7 @@ int measure(const std::string& path, const BenchArgs& a, Row& row, std::string& 
       times.push_back(seconds_since(t0));
       if (!s.ok()) {
         err = path + ": " + s.message;
-        return kBadInput;
+        return exit_code(s);
       }
     }
     const double n = double(st.points);
@@ -117,7 +117,7 @@ int measure(const std::string& path, const BenchArgs& a, Row& row, std::string& 
     double t = seconds_since(t0);
     if (!s.ok()) {
       err = path + ": decode failed: " + s.message;
-      return kBadInput;
+      return exit_code(s);
     }
     if (r > 0) times.push_back(t);  // the first run warms the caches
   }

@@ -52,7 +52,7 @@ void decode_one(const DecodeArgs& a, Job& job) {
     Status s = decode(bytes.data(), bytes.size(), cloud, limits);
     times.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
     if (!s.ok()) {
-      job.exit = kBadInput;
+      job.exit = exit_code(s);
       job.error = job.input + ": " + s.message;
       return;
     }

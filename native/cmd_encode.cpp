@@ -83,7 +83,7 @@ void encode_one(const EncodeArgs& a, uint64_t memory_limit, int candidate_thread
   show_stage(stages, job, "encoding");
   Status s = encode(points.xyz.data(), points.size(), opt, out, &job.stats);
   if (!s.ok()) {
-    job.exit = kBadInput;
+    job.exit = exit_code(s);
     job.error = job.input + ": " + s.message;
     return;
   }

@@ -23,7 +23,7 @@ int describe(const std::string& path, Info& info, std::string& err) {
   Status s = decode(bytes.data(), bytes.size(), cloud, {}, &info.ds);
   if (!s.ok()) {
     err = path + ": " + s.message;
-    return kBadInput;
+    return exit_code(s);
   }
   info.h = cloud.header;
   uint32_t qlo[3] = {UINT32_MAX, UINT32_MAX, UINT32_MAX}, qhi[3] = {0, 0, 0};

@@ -5,9 +5,28 @@
 #include <string>
 #include <vector>
 
+#include "files.h"
 #include "ptz/ptz.h"
 
 namespace ptz::cli {
+
+// The exit code of a failed codec call.  Every code is the input's fault as far as
+// the tool can tell, so each is "bad input" (README's table): the tool checks its
+// own options before it calls the codec, so an invalid argument there is the
+// input's points, and running out of memory or passing a limit is the input being
+// too large.  (Reading and writing files, the tool's own, give kIoError.)
+inline int exit_code(const Status& s) {
+  switch (s.code) {
+    case StatusCode::ok: return kOk;
+    case StatusCode::invalid_argument:
+    case StatusCode::corrupt:
+    case StatusCode::unsupported:
+    case StatusCode::limit_exceeded:
+    case StatusCode::out_of_memory:
+    case StatusCode::internal: return kBadInput;
+  }
+  return kBadInput;
+}
 
 struct Verbosity {
   bool quiet = false, verbose = false, json = false;

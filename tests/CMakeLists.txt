@@ -20,6 +20,7 @@ set(PTZ_TEST_SOURCES
   ${CMAKE_CURRENT_SOURCE_DIR}/test_range_coder.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/test_roundtrip.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/test_spanning_tree.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/test_status.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/test_warmup_streams.cpp
 )
 set(PTZ_ALLOCATOR_TEST_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/test_huge_pages.cpp)

@@ -74,8 +74,26 @@ TEST_CASE("api: memory that runs out inside the decoder's limits is an error Sta
     ptz::Cloud c;
     const ptz::Status s = ptz::decode(f.data(), f.size(), c);  // default limits allow it
     if (s.ok()) return 1;
-    if (s.message != "out of memory") return 2;
+    if (s.code != ptz::StatusCode::out_of_memory || s.message != "out of memory") return 2;
     return c.q.empty() ? 0 : 3;
+  });
+  CHECK(r == 0);
+}
+
+TEST_CASE("api: memory that runs out inside the encoder's limits is an out_of_memory Status", "[api]") {
+  // 500,000 points need over 100 MB to encode, and the child may grow by 8 MB
+  // (beside what its heap already holds free): the encoder's large arrays fail.
+  const Points p = wavy_grid(1000, 500);
+  const std::vector<double> xyz(p.begin(), p.end());
+  const int r = capped(uint64_t(8) << 20, [&] {
+    std::vector<uint8_t> out{1, 2, 3};
+    const ptz::Status s = ptz::encode(xyz.data(), xyz.size() / 3, {}, out);
+    if (s.ok()) return 1;
+    if (s.code != ptz::StatusCode::out_of_memory) {
+      std::fprintf(stderr, "encode: %s\n", s.message.c_str());
+      return 2;
+    }
+    return out.empty() ? 0 : 3;
   });
   CHECK(r == 0);
 }

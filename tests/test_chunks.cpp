@@ -97,7 +97,7 @@ TEST_CASE("chunks: decoding on threads gives the same points in the same order",
     ptz::DecodeLimits limits;
     limits.threads = threads;
     const ptz::Status s = ptz::decode(bad.data(), bad.size(), c, limits);
-    CHECK_FALSE(s.ok());
+    CHECK(s.code == ptz::StatusCode::corrupt);
     CHECK(s.message.find("corrupt") != std::string::npos);
     CHECK(c.q.empty());
   }
@@ -179,6 +179,7 @@ TEST_CASE("chunks: decode_chunks gives a range of chunks, and a partition's rang
     INFO(f << " + " << n);
     ptz::Status s = ptz::decode_chunks(e.file.data(), e.file.size(), f, n, out);
     CHECK_FALSE(s.ok());
+    CHECK(s.code == ptz::StatusCode::invalid_argument);
     CHECK(s.message.find("asked for, but the file holds " + std::to_string(h.chunks)) != std::string::npos);
     CHECK(out.q.empty());
   }

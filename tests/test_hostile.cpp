@@ -24,13 +24,12 @@ void reseal(std::vector<uint8_t>& f) {
   uint32_t c = ptz::crc32(f.data(), f.size() - 4);
   for (int i = 0; i < 4; ++i) f[f.size() - 4 + i] = uint8_t(c >> (8 * i));
 }
-bool decodes(const std::vector<uint8_t>& f, ptz::Cloud& c) { return ptz::decode(f.data(), f.size(), c).ok(); }
 }  // namespace
 
 TEST_CASE("decoder: empty input is an error", "[hostile]") {
   ptz::Cloud c;
   ptz::Status s = ptz::decode(nullptr, 0, c);
-  CHECK_FALSE(s.ok());
+  CHECK(s.code == ptz::StatusCode::corrupt);
   CHECK(s.message.find("empty") != std::string::npos);
 }
 
@@ -38,9 +37,11 @@ TEST_CASE("decoder: a null pointer with a size is an error, not a crash", "[host
   ptz::Cloud c;
   ptz::Header h;
   for (size_t size : {size_t(1), size_t(68), size_t(100)}) {
-    CHECK(ptz::decode(nullptr, size, c).message == "null data with a non-zero size");
-    CHECK(ptz::read_header(nullptr, size, h).message == "null data with a non-zero size");
-    CHECK(ptz::decode_chunks(nullptr, size, 0, 1, c).message == "null data with a non-zero size");
+    for (const ptz::Status& s : {ptz::decode(nullptr, size, c), ptz::read_header(nullptr, size, h),
+                                 ptz::decode_chunks(nullptr, size, 0, 1, c)}) {
+      CHECK(s.code == ptz::StatusCode::invalid_argument);
+      CHECK(s.message == "null data with a non-zero size");
+    }
   }
 }
 
@@ -66,8 +67,9 @@ TEST_CASE("decoder and encoder: a failed call leaves header, stats and outputs r
     damaged[i] ^= 0x5a;
     reseal(damaged);
     ds.predictors = {5, 5, 5, 5};
-    if (!ptz::decode(damaged.data(), damaged.size(), c, {}, &ds).ok()) {
+    if (const ptz::Status s = ptz::decode(damaged.data(), damaged.size(), c, {}, &ds); !s.ok()) {
       failed_in_walk = true;
+      CHECK(s.code == ptz::StatusCode::corrupt);  // a stream that describes impossible points
       CHECK(ds.predictors == (std::array<uint64_t, 4>{0, 0, 0, 0}));
       CHECK(c.q.empty());
     }
@@ -96,7 +98,9 @@ TEST_CASE("decoder: the memory limit counts the output's growth where it cannot 
   ptz::DecodeLimits limits;
   ptz::Cloud c;
   limits.max_memory = need - 1;
-  CHECK(ptz::decode(f.data(), f.size(), c, limits).message == "decoding would need more memory than the limit");
+  const ptz::Status over = ptz::decode(f.data(), f.size(), c, limits);
+  CHECK(over.code == ptz::StatusCode::limit_exceeded);
+  CHECK(over.message == "decoding would need more memory than the limit");
   limits.max_memory = need + 64 * 64;  // and the walk's first frames
   REQUIRE(ptz::decode(f.data(), f.size(), c, limits).ok());
   CHECK(c.size() == 200000);
@@ -124,14 +128,16 @@ TEST_CASE("decoder: a cut-off file says it is truncated, a changed one that it i
     INFO(n << " of " << f.size() << " bytes");
     ptz::Cloud c;
     ptz::Status s = ptz::decode(f.data(), n, c);
-    REQUIRE_FALSE(s.ok());
+    CHECK(s.code == ptz::StatusCode::corrupt);
     CHECK(s.message == "truncated .ptz file: " + std::to_string(n) + " of " + std::to_string(f.size()) +
                            " bytes (cut short in download or copy?)");
   }
   std::vector<uint8_t> g = f;
   g[g.size() / 2] ^= 0x10;
   ptz::Cloud c;
-  CHECK(ptz::decode(g.data(), g.size(), c).message == "corrupt .ptz file (checksum mismatch)");
+  ptz::Status changed = ptz::decode(g.data(), g.size(), c);
+  CHECK(changed.code == ptz::StatusCode::corrupt);
+  CHECK(changed.message == "corrupt .ptz file (checksum mismatch)");
   g = f;
   g.push_back(0);  // longer than its table says: not a truncation
   CHECK(ptz::decode(g.data(), g.size(), c).message == "corrupt .ptz file (checksum mismatch)");
@@ -161,9 +167,15 @@ TEST_CASE("decoder: damage behind a valid checksum is caught or decodes to valid
       for (int k = 0; k < flips; ++k) g[rng() % (g.size() - 4)] ^= uint8_t(1 + rng() % 255);
       reseal(g);
       ptz::Cloud c;
-      if (!decodes(g, c)) {
+      const ptz::Status s = ptz::decode(g.data(), g.size(), c);
+      if (!s.ok()) {
         ++rejected;
         REQUIRE(c.q.empty());
+        // A damaged file is corrupt; damage to the version, the attribute count or a
+        // point count may also make a file this decoder cannot take.
+        INFO(s.message);
+        REQUIRE((s.code == ptz::StatusCode::corrupt || s.code == ptz::StatusCode::unsupported ||
+                 s.code == ptz::StatusCode::limit_exceeded));
         continue;
       }
       const uint32_t maxq = (1u << c.header.bits) - 1;
@@ -180,24 +192,27 @@ TEST_CASE("decoder: impossible header fields are rejected", "[hostile]") {
     size_t offset;
     uint8_t value;
     const char* what;
+    ptz::StatusCode code;
   };
-  const Edit edits[] = {{4, 2, "version"},    {16, 3, "bits below 4"},   {16, 30, "bits above 21"},
-                        {17, 7, "coder"},     {18, 1, "attributes"},     {20, 0, "chunk count"},
-                        {15, 0x40, "points"}, {71, 0x7f, "chunk points"}};
+  constexpr ptz::StatusCode corrupt = ptz::StatusCode::corrupt, unsupported = ptz::StatusCode::unsupported;
+  const Edit edits[] = {{4, 2, "version", unsupported},     {16, 3, "bits below 4", corrupt},
+                        {16, 30, "bits above 21", corrupt}, {17, 7, "coder", corrupt},
+                        {18, 1, "attributes", unsupported}, {20, 0, "chunk count", corrupt},
+                        {15, 0x40, "points", corrupt},      {71, 0x7f, "chunk points", corrupt}};
   for (const Edit& e : edits) {
     std::vector<uint8_t> g = f;
     g[e.offset] = e.value;
     reseal(g);
     ptz::Cloud c;
     INFO(e.what);
-    CHECK_FALSE(decodes(g, c));
+    CHECK(ptz::decode(g.data(), g.size(), c).code == e.code);
   }
   std::vector<uint8_t> nan = f;
   const double bad = std::nan("");
   std::memcpy(&nan[24], &bad, 8);
   reseal(nan);
   ptz::Cloud c;
-  CHECK_FALSE(decodes(nan, c));
+  CHECK(ptz::decode(nan.data(), nan.size(), c).code == ptz::StatusCode::corrupt);
 }
 
 TEST_CASE("decoder: the point limit is enforced before decoding", "[hostile]") {
@@ -206,11 +221,11 @@ TEST_CASE("decoder: the point limit is enforced before decoding", "[hostile]") {
   limits.max_points = 10;
   ptz::Cloud c;
   ptz::Status s = ptz::decode(f.data(), f.size(), c, limits);
-  CHECK_FALSE(s.ok());
+  CHECK(s.code == ptz::StatusCode::limit_exceeded);
   CHECK(s.message.find("limit") != std::string::npos);
   limits.max_points = 1 << 20;
   limits.max_memory = 100;
-  CHECK_FALSE(ptz::decode(f.data(), f.size(), c, limits).ok());
+  CHECK(ptz::decode(f.data(), f.size(), c, limits).code == ptz::StatusCode::limit_exceeded);
 }
 
 TEST_CASE("decoder: the memory limit holds the output up front and the walk's frames as it deepens", "[hostile]") {

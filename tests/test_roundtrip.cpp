@@ -153,7 +153,7 @@ TEST_CASE("effort 2: tries more spanning trees, never a larger file, same points
   bad.effort = 3;
   const double xyz[3] = {0, 0, 0};
   ptz::Status s = ptz::encode(xyz, 1, bad, out);
-  CHECK_FALSE(s.ok());
+  CHECK(s.code == ptz::StatusCode::invalid_argument);
   CHECK(s.message.find("effort") != std::string::npos);
   CHECK(out.empty());
 }
@@ -280,25 +280,28 @@ TEST_CASE("duplicates: every copy is kept and costs little", "[roundtrip]") {
 }
 
 TEST_CASE("encoder: refuses empty, non-finite and out-of-range input with a message", "[roundtrip]") {
+  constexpr ptz::StatusCode invalid = ptz::StatusCode::invalid_argument, limit = ptz::StatusCode::limit_exceeded;
   std::vector<uint8_t> out;
   ptz::EncodeOptions o;
-  CHECK_FALSE(ptz::encode(nullptr, 0, o, out).ok());
+  CHECK(ptz::encode(nullptr, 0, o, out).code == invalid);
   Points nan = {0, 0, 0, std::nan(""), 1, 1};
   ptz::Status s = ptz::encode(nan.data(), 2, o, out);
-  CHECK_FALSE(s.ok());
+  CHECK(s.code == invalid);
   CHECK(s.message.find("non-finite") != std::string::npos);
   Points huge = {-1e308, 0, 0, 1e308, 0, 0};
-  CHECK_FALSE(ptz::encode(huge.data(), 2, o, out).ok());
+  CHECK(ptz::encode(huge.data(), 2, o, out).code == invalid);
   Points fine = {0, 0, 0};
+  CHECK(ptz::encode(nullptr, 1, o, out).code == invalid);
   o.bits = 3;
-  CHECK_FALSE(ptz::encode(fine.data(), 1, o, out).ok());
+  CHECK(ptz::encode(fine.data(), 1, o, out).code == invalid);
   o.bits = 22;
-  CHECK_FALSE(ptz::encode(fine.data(), 1, o, out).ok());
+  CHECK(ptz::encode(fine.data(), 1, o, out).code == invalid);
   o.bits = 12;
   // Too many points: refused from the count alone, before the buffer is read.
-  CHECK_FALSE(ptz::encode(fine.data(), size_t(UINT32_MAX), o, out).ok());
+  CHECK(ptz::encode(fine.data(), size_t(UINT32_MAX), o, out).code == limit);
   o.max_memory = 1000 * ptz::kEncoderBytesPerPoint;
   ptz::Status big = ptz::encode(fine.data(), 1001, o, out);
+  CHECK(big.code == limit);
   CHECK(big.message.find("memory limit") != std::string::npos);
   CHECK(out.empty());
 }

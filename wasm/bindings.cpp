@@ -12,8 +12,9 @@
 //   version(), heapBytes()
 //
 // `bytes` is a Uint8Array (embind copies it into wasm memory).  Failures come back
-// as {error: message}; nothing here throws.  The returned typed arrays are views of
-// wasm memory: valid until the next call into this module; copy them (slice) first.
+// as {error: message, code}, code a ptz::StatusCode's name ("corrupt",
+// "unsupported", "limit_exceeded", "invalid_argument", ...); nothing here throws.  The returned typed arrays are views
+// of wasm memory: valid until the next call into this module; copy them (slice) first.
 #include <emscripten/bind.h>
 #include <emscripten/heap.h>
 #include <emscripten/val.h>
@@ -52,9 +53,10 @@ void release() {
   g_cloud.header = {};
 }
 
-val error_object(const std::string& message) {
+val error_object(const ptz::Status& status) {
   val o = val::object();
-  o.set("error", message.empty() ? std::string("unknown error") : message);
+  o.set("error", status.message.empty() ? std::string("unknown error") : status.message);
+  o.set("code", std::string(ptz::status_code_name(status.code)));
   return o;
 }
 
@@ -98,7 +100,7 @@ bool decode_into_cloud(const std::string& bytes, val& out, bool for_float, bool 
                                    : ptz::decode(data, bytes.size(), g_cloud, limits, &stats);
   if (!status.ok()) {
     release();
-    out = error_object(status.message);
+    out = error_object(status);
     return false;
   }
   const ptz::Header& h = g_cloud.header;
@@ -160,7 +162,8 @@ bool chunk_range(double first, double n, uint32_t& f, uint32_t& c, val& out) {
   if (!(first >= 0 && first <= 4294967295.0 && n >= 1 && n <= 4294967295.0 && first == double(uint32_t(first)) &&
         n == double(uint32_t(n)))) {
     release();  // as a failed decode does
-    out = error_object("chunk range must be whole numbers, first >= 0 and count >= 1");
+    out = error_object(ptz::Status::error(ptz::StatusCode::invalid_argument,
+                                          "chunk range must be whole numbers, first >= 0 and count >= 1"));
     return false;
   }
   f = uint32_t(first);
@@ -186,7 +189,7 @@ val decodeQuantizedChunks(const std::string& bytes, double first, double n) {
 val readHeader(const std::string& bytes) {
   ptz::Header h;
   const ptz::Status status = ptz::read_header(reinterpret_cast<const uint8_t*>(bytes.data()), bytes.size(), h);
-  if (!status.ok()) return error_object(status.message);
+  if (!status.ok()) return error_object(status);
   return header_object(h);
 }
 

@@ -43,7 +43,7 @@ void write_container(const Header& h, uint16_t flags, const std::vector<ChunkEnt
 // gives the streams more bytes than the file holds: a download or copy cut short is
 // the commonest way to get a bad file, and "checksum mismatch" does not say so.
 static Status checksum_error(const uint8_t* data, size_t size, uint32_t nchunks) {
-  const Status corrupt = Status::error("corrupt .ptz file (checksum mismatch)");
+  const Status corrupt = Status::error(StatusCode::corrupt, "corrupt .ptz file (checksum mismatch)");
   if (nchunks == 0 || nchunks > kMaxChunks) return corrupt;
   const uint64_t table_end = kFileHeaderBytes + uint64_t(nchunks) * kChunkEntryBytes;
   if (table_end > size) return corrupt;
@@ -55,14 +55,15 @@ static Status checksum_error(const uint8_t* data, size_t size, uint32_t nchunks)
     t.u32();
   }
   if (t.failed || expected <= size) return corrupt;
-  return Status::error("truncated .ptz file: " + std::to_string(size) + " of " + std::to_string(expected) +
-                       " bytes (cut short in download or copy?)");
+  return Status::error(StatusCode::corrupt, "truncated .ptz file: " + std::to_string(size) + " of " +
+                                                std::to_string(expected) + " bytes (cut short in download or copy?)");
 }
 
 Status read_container(const uint8_t* data, size_t size, FileLayout& L) {
-  if (size == 0) return Status::error("empty input: not a .ptz file");
-  if (!data) return Status::error("null data with a non-zero size");
-  if (size < 4 || std::memcmp(data, kMagic, 4) != 0) return Status::error("not a .ptz file (bad magic)");
+  if (size == 0) return Status::error(StatusCode::corrupt, "empty input: not a .ptz file");
+  if (!data) return Status::error(StatusCode::invalid_argument, "null data with a non-zero size");
+  if (size < 4 || std::memcmp(data, kMagic, 4) != 0)
+    return Status::error(StatusCode::corrupt, "not a .ptz file (bad magic)");
   ByteReader r(data, size);
   r.take(4);
   Header& h = L.header;
@@ -78,24 +79,32 @@ Status read_container(const uint8_t* data, size_t size, FileLayout& L) {
   uint32_t nchunks = r.u32();
   for (double& o : h.origin) o = r.f64();
   h.step = r.f64();
-  if (r.failed || size < kFileHeaderBytes + kChecksumBytes) return Status::error("truncated .ptz header");
+  if (r.failed || size < kFileHeaderBytes + kChecksumBytes)
+    return Status::error(StatusCode::corrupt, "truncated .ptz header");
   if (h.version != kVersionMajor)
-    return Status::error("unsupported .ptz version " + std::to_string(h.version) + " (this decoder reads version 1)");
+    return Status::error(StatusCode::unsupported,
+                         "unsupported .ptz version " + std::to_string(h.version) + " (this decoder reads version 1)");
   uint32_t stored = uint32_t(data[size - 4]) | uint32_t(data[size - 3]) << 8 | uint32_t(data[size - 2]) << 16 |
                     uint32_t(data[size - 1]) << 24;
   if (crc32(data, size - 4) != stored) return checksum_error(data, size, nchunks);
-  if (h.bits < kMinBits || h.bits > kMaxBits) return Status::error("corrupt header: bits out of range");
-  if (coder > 1) return Status::error("corrupt header: unknown correction coder");
+  if (h.bits < kMinBits || h.bits > kMaxBits)
+    return Status::error(StatusCode::corrupt, "corrupt header: bits out of range");
+  if (coder > 1) return Status::error(StatusCode::corrupt, "corrupt header: unknown correction coder");
   h.coder = Coder(coder);
-  if (contexts > 1) return Status::error("corrupt header: unknown context set");
+  if (contexts > 1) return Status::error(StatusCode::corrupt, "corrupt header: unknown context set");
   h.contexts = ContextSet(contexts);
-  if (attributes != 0) return Status::error("unsupported: this decoder reads positions only (file has attributes)");
+  if (attributes != 0)
+    return Status::error(StatusCode::unsupported,
+                         "unsupported: this decoder reads positions only (file has attributes)");
   for (double o : h.origin)
-    if (!std::isfinite(o)) return Status::error("corrupt header: origin is not finite");
-  if (!std::isfinite(h.step) || !(h.step > 0)) return Status::error("corrupt header: step is not positive");
-  if (nchunks == 0 || nchunks > kMaxChunks) return Status::error("corrupt header: bad chunk count");
+    if (!std::isfinite(o)) return Status::error(StatusCode::corrupt, "corrupt header: origin is not finite");
+  if (!std::isfinite(h.step) || !(h.step > 0))
+    return Status::error(StatusCode::corrupt, "corrupt header: step is not positive");
+  if (nchunks == 0 || nchunks > kMaxChunks)
+    return Status::error(StatusCode::corrupt, "corrupt header: bad chunk count");
   size_t body = size - kFileHeaderBytes - kChecksumBytes;
-  if (uint64_t(nchunks) * kChunkEntryBytes > body) return Status::error("truncated .ptz file (chunk table)");
+  if (uint64_t(nchunks) * kChunkEntryBytes > body)
+    return Status::error(StatusCode::corrupt, "truncated .ptz file (chunk table)");
   ByteReader t(data + kFileHeaderBytes, body);
   L.chunks.assign(nchunks, {});
   uint64_t points = 0, unique = 0, parts = 0, payload = 0;
@@ -110,11 +119,11 @@ Status read_container(const uint8_t* data, size_t size, FileLayout& L) {
     c.geometry_bytes = t.u32();
     c.duplicate_bytes = t.u32();
     t.u32();
-    if (c.points == 0) return Status::error("corrupt chunk table: empty chunk");
+    if (c.points == 0) return Status::error(StatusCode::corrupt, "corrupt chunk table: empty chunk");
     if (c.unique_points > c.points || c.parts > c.unique_points || !c.parts)
-      return Status::error("corrupt chunk table: inconsistent point counts");
+      return Status::error(StatusCode::corrupt, "corrupt chunk table: inconsistent point counts");
     if (c.points > c.unique_points && !(L.flags & kFlagDuplicates))
-      return Status::error("corrupt chunk table: duplicates without a duplicate stream");
+      return Status::error(StatusCode::corrupt, "corrupt chunk table: duplicates without a duplicate stream");
     points += c.points;
     unique += c.unique_points;
     parts += c.parts;
@@ -123,12 +132,12 @@ Status read_container(const uint8_t* data, size_t size, FileLayout& L) {
     h.tree_bytes += c.tree_bytes;
     h.geometry_bytes += c.geometry_bytes;
     h.duplicate_bytes += c.duplicate_bytes;
-    if (points < c.points) return Status::error("corrupt chunk table: point count overflows");
+    if (points < c.points) return Status::error(StatusCode::corrupt, "corrupt chunk table: point count overflows");
   }
-  if (points != h.points) return Status::error("corrupt header: chunk point counts do not add up");
+  if (points != h.points) return Status::error(StatusCode::corrupt, "corrupt header: chunk point counts do not add up");
   L.payload_offset = kFileHeaderBytes + size_t(nchunks) * kChunkEntryBytes;
   if (payload != size - L.payload_offset - kChecksumBytes)
-    return Status::error("corrupt .ptz file: stream sizes do not match the file size");
+    return Status::error(StatusCode::corrupt, "corrupt .ptz file: stream sizes do not match the file size");
   h.unique_points = unique;
   h.parts = parts;
   h.chunks = nchunks;

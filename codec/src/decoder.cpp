@@ -51,13 +51,15 @@ class ChunkDecoder {
   Status run() {
     Vec3i root{};
     for (uint32_t part = 0; part < chunk_.parts; ++part) {
-      if (unique_ == chunk_.unique_points) return Status::error("corrupt stream: more trees than points");
+      if (unique_ == chunk_.unique_points)
+        return Status::error(StatusCode::corrupt, "corrupt stream: more trees than points");
       root = part == 0 ? absolute_root() : relative_root(root);
       if (Status s = walk(root); !s.ok()) return s;
     }
     if (unique_ != chunk_.unique_points || emitted_ != chunk_.points)
-      return Status::error("corrupt stream: point count does not match the header");
-    if (tree_.failed() || geom_.failed() || dup_.failed()) return Status::error("corrupt or truncated stream");
+      return Status::error(StatusCode::corrupt, "corrupt stream: point count does not match the header");
+    if (tree_.failed() || geom_.failed() || dup_.failed())
+      return Status::error(StatusCode::corrupt, "corrupt or truncated stream");
     return Status::success();
   }
 
@@ -153,10 +155,12 @@ class ChunkDecoder {
 
   template <Coder kCoder>
   PTZ_INLINE Status walk_body(Vec3i root, RangeDecoder& tree, RangeDecoder& geom, RangeDecoder& dup) {
-    if (!inside(root.x, root.y, root.z)) return Status::error("corrupt stream: root outside the grid");
-    if (!emit(root, dup)) return Status::error("corrupt stream: too many duplicate points");
+    if (!inside(root.x, root.y, root.z))
+      return Status::error(StatusCode::corrupt, "corrupt stream: root outside the grid");
+    if (!emit(root, dup)) return Status::error(StatusCode::corrupt, "corrupt stream: too many duplicate points");
     symbols_.clear();
-    if (!read_children(kRootContext, tree)) return Status::error("corrupt stream: more children than points");
+    if (!read_children(kRootContext, tree))
+      return Status::error(StatusCode::corrupt, "corrupt stream: more children than points");
     // The stack is an array grown by doubling (never past one frame per vertex) and
     // written in place: a vector's push_back of the 64-byte frame stayed a call.
     if (stack_.empty()) stack_.resize(64);
@@ -179,7 +183,7 @@ class ChunkDecoder {
         // is a single path: real trees are far shallower).
         // While the frames move, the old and the new array are both there.
         if (stack_.size() + grown > stack_frames_)
-          return Status::error("decoding would need more memory than the limit");
+          return Status::error(StatusCode::limit_exceeded, "decoding would need more memory than the limit");
         stack_.reserve(grown);  // exactly that many (resize alone may take twice the old size)
         stack_.resize(grown);
         frames = stack_.data();
@@ -192,12 +196,13 @@ class ChunkDecoder {
       const Vec3i c = correction<kCoder>({p, parent.normal, parent.edge, parent.correction_class}, geom);
       int64_t ex = int64_t(pred.x) + c.x, ey = int64_t(pred.y) + c.y, ez = int64_t(pred.z) + c.z;
       int64_t x = parent.pos.x + ex, y = parent.pos.y + ey, z = parent.pos.z + ez;
-      if (!inside(x, y, z)) return Status::error("corrupt stream: point outside the grid");
+      if (!inside(x, y, z)) return Status::error(StatusCode::corrupt, "corrupt stream: point outside the grid");
       Vec3i pos{int32_t(x), int32_t(y), int32_t(z)};
       Vec3i edge{int32_t(ex), int32_t(ey), int32_t(ez)};
-      if (!emit(pos, dup)) return Status::error("corrupt stream: too many duplicate points");
+      if (!emit(pos, dup)) return Status::error(StatusCode::corrupt, "corrupt stream: too many duplicate points");
       uint32_t b = uint32_t(symbols_.size());
-      if (!read_children(p, tree)) return Status::error("corrupt stream: more children than points");
+      if (!read_children(p, tree))
+        return Status::error(StatusCode::corrupt, "corrupt stream: more children than points");
       frames[depth++] = {pos,
                          edge,
                          propagate_normal(parent.normal, parent.edge, edge),
@@ -205,7 +210,7 @@ class ChunkDecoder {
                          b,
                          uint32_t(symbols_.size()),
                          magnitude_class(c)};
-      if (tree.overrun || geom.overrun || dup.overrun) return Status::error("truncated stream");
+      if (tree.overrun || geom.overrun || dup.overrun) return Status::error(StatusCode::corrupt, "truncated stream");
     }
     return Status::success();
   }
@@ -264,11 +269,13 @@ Status decode_chunks_in_parallel(const FileLayout& layout, const std::vector<con
                                stats ? &part_stats[i] : nullptr);
     });
   } catch (const std::bad_alloc&) {
-    return Status::error("out of memory while decoding");
+    return Status::error(StatusCode::out_of_memory, "out of memory while decoding");
   } catch (const std::system_error&) {  // a thread that could not start (std::async)
     no_threads = true;
     return Status::success();
-  } catch (const std::exception& e) { return Status::error(std::string("could not decode on threads: ") + e.what()); }
+  } catch (const std::exception& e) {
+    return Status::error(StatusCode::internal, std::string("could not decode on threads: ") + e.what());
+  }
   for (size_t i = 0; i < n; ++i) {
     if (!status[i].ok()) return status[i];
     q.insert(q.end(), parts[i].begin(), parts[i].end());
@@ -327,16 +334,18 @@ Status decode_range(const uint8_t* data, size_t size, const FileLayout& layout, 
                     std::vector<uint32_t>& q, Cloud& out, const DecodeLimits& limits, DecodeStats* stats) {
   const uint64_t chunks = layout.chunks.size();
   if (count == 0 || first >= chunks || count > chunks - first)
-    return Status::error("chunks " + std::to_string(first) + " to " + std::to_string(uint64_t(first) + count) +
-                         " asked for, but the file holds " + std::to_string(chunks));
+    return Status::error(StatusCode::invalid_argument, "chunks " + std::to_string(first) + " to " +
+                                                           std::to_string(uint64_t(first) + count) +
+                                                           " asked for, but the file holds " + std::to_string(chunks));
   uint64_t points = 0, unique = 0;
   for (uint32_t i = first; i < first + count; ++i) {
     points += layout.chunks[i].points;
     unique += layout.chunks[i].unique_points;
   }
   if (points > limits.max_points)
-    return Status::error("file holds " + std::to_string(points) + " points, more than the limit of " +
-                         std::to_string(limits.max_points));
+    return Status::error(StatusCode::limit_exceeded, "file holds " + std::to_string(points) +
+                                                         " points, more than the limit of " +
+                                                         std::to_string(limits.max_points));
   // The header's count is not trusted with memory: reserve only what the file's
   // size makes plausible (a point costs well over 1/64 of a byte unless it is a
   // duplicate) and let the vector grow with the points actually decoded, so a
@@ -349,7 +358,7 @@ Status decode_range(const uint8_t* data, size_t size, const FileLayout& layout, 
   const uint64_t copies = plausible < points ? 2 : 1;
   if (points > limits.max_memory / 12 / copies ||
       points * 12 * copies + 3 * unique > limits.max_memory)  // unique <= points
-    return Status::error("decoding would need more memory than the limit");
+    return Status::error(StatusCode::limit_exceeded, "decoding would need more memory than the limit");
   const uint64_t output = points * 12 * copies + 3 * unique;
   q.reserve(size_t(plausible) * 3);
   if (Status s =
@@ -386,7 +395,7 @@ Status decode_file(const uint8_t* data, size_t size, uint32_t first, uint32_t co
     s = run();
   } catch (const std::bad_alloc&) {
     out = Cloud{};
-    s = Status::error("out of memory");  // short enough to need no allocation
+    s = Status::error(StatusCode::out_of_memory, "out of memory");  // short enough to need no allocation
   }
 #else
   s = run();
@@ -421,14 +430,6 @@ void dequantize(const Cloud& cloud, double* xyz) {
   const Header& h = cloud.header;
   for (size_t i = 0; i < cloud.q.size(); i += 3)
     for (int a = 0; a < 3; ++a) xyz[i + a] = h.origin[a] + double(cloud.q[i + a]) * h.step;
-}
-
-const char* coder_name(Coder c) {
-  switch (c) {
-    case Coder::axial: return "axial";
-    case Coder::radial: return "radial";
-    default: return "auto";
-  }
 }
 
 }  // namespace ptz

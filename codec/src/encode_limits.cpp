@@ -27,15 +27,18 @@ uint64_t encoder_memory(size_t count, const EncodeOptions& opt) {
 
 Status check_encode_request(const double* xyz, size_t count, const EncodeOptions& opt) {
   if (opt.coder != Coder::axial && opt.coder != Coder::radial && opt.coder != Coder::automatic)
-    return Status::error("unknown correction coder");
-  if (opt.effort < 1 || opt.effort > 2) return Status::error("effort must be 1 or 2");
-  if (count == 0) return Status::error("no points to encode");
-  if (count >= UINT32_MAX) return Status::error("too many points for one file (at most 4294967294)");
-  if (!xyz) return Status::error("null point buffer");
+    return Status::error(StatusCode::invalid_argument, "unknown correction coder");
+  if (opt.effort < 1 || opt.effort > 2) return Status::error(StatusCode::invalid_argument, "effort must be 1 or 2");
+  if (count == 0) return Status::error(StatusCode::invalid_argument, "no points to encode");
+  if (count >= UINT32_MAX)
+    return Status::error(StatusCode::limit_exceeded, "too many points for one file (at most 4294967294)");
+  if (!xyz) return Status::error(StatusCode::invalid_argument, "null point buffer");
   const uint64_t need = encoder_memory(count, opt);
   if (opt.max_memory && need > opt.max_memory)
-    return Status::error("too many points for the memory limit: encoding " + std::to_string(count) +
-                         " points needs about " + memory_text(need) + ", the limit is " + memory_text(opt.max_memory));
+    return Status::error(StatusCode::limit_exceeded, "too many points for the memory limit: encoding " +
+                                                         std::to_string(count) + " points needs about " +
+                                                         memory_text(need) + ", the limit is " +
+                                                         memory_text(opt.max_memory));
   return Status::success();
 }
 

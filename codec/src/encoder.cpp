@@ -136,7 +136,8 @@ Status encode_cloud(const double* xyz, size_t count, const EncodeOptions& opt, s
   StageClock lap;
   EncodeStats st;
   Grid grid;
-  if (std::string e = make_grid(xyz, count, opt.bits, grid); !e.empty()) return Status::error(e);
+  if (std::string e = make_grid(xyz, count, opt.bits, grid); !e.empty())
+    return Status::error(StatusCode::invalid_argument, e);
   UniquePoints u;
   {
     std::vector<uint32_t> q;
@@ -184,14 +185,15 @@ Status encode(const double* xyz, size_t count, const EncodeOptions& opt, std::ve
     out.clear();
     if (stats) *stats = EncodeStats{};
     try {
-      return Status::error("out of memory while encoding " + std::to_string(count) + " points");
+      return Status::error(StatusCode::out_of_memory,
+                           "out of memory while encoding " + std::to_string(count) + " points");
     } catch (const std::bad_alloc&) {
-      return Status::error("out of memory");  // short enough to need no allocation
+      return Status::error(StatusCode::out_of_memory, "out of memory");  // short enough to need no allocation
     }
   } catch (const std::exception& e) {
     out.clear();
     if (stats) *stats = EncodeStats{};
-    return Status::error(std::string("encoding failed: ") + e.what());
+    return Status::error(StatusCode::internal, std::string("encoding failed: ") + e.what());
   }
 }
 

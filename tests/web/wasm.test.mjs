@@ -104,6 +104,7 @@ test('a file of several chunks (ptz encode --chunk-points) decodes in WASM exact
     for (const [first, count] of [[0, 0], [6, 1], [5, 2], [-1, 1], [0.5, 1], [0, 1.5], [2 ** 32, 1]]) {
       const r = m.decodeChunks(bytes, first, count);
       assert.equal(typeof r.error, 'string', `chunks ${first} + ${count}`);
+      assert.equal(r.code, 'invalid_argument', `chunks ${first} + ${count}`);
       assert.equal(r.positions, undefined);
       m.release();
     }
@@ -184,6 +185,8 @@ test('truncated, corrupted and foreign bytes give an error message, and the modu
       if (r.error === undefined) { accepted.push(`${fn}(${what})`); continue; }
       assert.equal(typeof r.error, 'string', `${fn}(${what})`);
       assert.ok(r.error.length > 3, `${fn}(${what}): message "${r.error}"`);
+      // ptz::StatusCode's name: bytes that are not a .ptz file, or one of another version.
+      assert.ok(['corrupt', 'unsupported'].includes(r.code), `${fn}(${what}): code ${r.code}`);
       assert.equal(r.positions, undefined);
       assert.equal(r.grid, undefined);
     }

@@ -26,12 +26,40 @@
 
 namespace ptz {
 
-// Result of every call.  `ok()` or a one-line human-readable message.
+// What went wrong, for a caller to branch on; the message says it to a person.
+enum class StatusCode : uint8_t {
+  ok = 0,
+  // The call's arguments: options out of range, a null buffer, a chunk range
+  // outside the file, points the grid cannot hold (non-finite coordinates, a
+  // bounding box too large or too small).
+  invalid_argument,
+  // Bytes that are not a valid .ptz file: no .ptz magic, cut short, a wrong
+  // checksum, impossible sizes or streams.
+  corrupt,
+  // A well-formed .ptz file that this library cannot read: another major format
+  // version, or attributes.
+  unsupported,
+  // Within the format but beyond a limit: DecodeLimits, EncodeOptions::max_memory,
+  // or the format's most points in one file.
+  limit_exceeded,
+  // An allocation failed inside the limits (natively; WebAssembly builds abort).
+  out_of_memory,
+  // A failure the library did not expect (a bug; the message says where).
+  internal,
+};
+// The code's name as written above ("ok", "invalid_argument", ...).
+const char* status_code_name(StatusCode code);
+
+// Result of every call: ok(), or a code and a one-line human-readable message.
 struct Status {
+  StatusCode code = StatusCode::ok;
   std::string message;  // empty when the call succeeded
-  bool ok() const { return message.empty(); }
+  bool ok() const { return code == StatusCode::ok; }
   static Status success() { return {}; }
-  static Status error(std::string m) { return Status{m.empty() ? std::string("error") : std::move(m)}; }
+  // An error never has the code ok, nor an empty message.
+  static Status error(StatusCode c, std::string m) {
+    return Status{c == StatusCode::ok ? StatusCode::internal : c, m.empty() ? std::string("error") : std::move(m)};
+  }
 };
 
 // Which correction coder a stream uses (section 3.1 of the paper).

@@ -1,0 +1,28 @@
+// The names of the public header's values, for messages and machine-readable
+// output.
+#include "ptz/ptz.h"
+
+namespace ptz {
+
+const char* status_code_name(StatusCode code) {
+  switch (code) {
+    case StatusCode::ok: return "ok";
+    case StatusCode::invalid_argument: return "invalid_argument";
+    case StatusCode::corrupt: return "corrupt";
+    case StatusCode::unsupported: return "unsupported";
+    case StatusCode::limit_exceeded: return "limit_exceeded";
+    case StatusCode::out_of_memory: return "out_of_memory";
+    case StatusCode::internal: return "internal";
+  }
+  return "unknown";
+}
+
+const char* coder_name(Coder c) {
+  switch (c) {
+    case Coder::axial: return "axial";
+    case Coder::radial: return "radial";
+    default: return "auto";
+  }
+}
+
+}  // namespace ptz

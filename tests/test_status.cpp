@@ -1,0 +1,48 @@
+// The public header's contract beside the calls: what a Status carries, how the
+// tool turns it into an exit code.  (Which call gives which code is tested where
+// the call is: test_hostile.cpp, test_roundtrip.cpp, test_chunks.cpp,
+// test_api_limits.cpp.)
+#include <catch2/catch.hpp>
+
+#include <string>
+
+#include "../native/commands.h"
+#include "ptz/ptz.h"
+
+using ptz::Status;
+using ptz::StatusCode;
+
+TEST_CASE("status: an error always has a code other than ok, and a message", "[status]") {
+  CHECK(Status::success().ok());
+  CHECK(Status::success().code == StatusCode::ok);
+  CHECK(Status::success().message.empty());
+  const Status odd = Status::error(StatusCode::ok, "");
+  CHECK_FALSE(odd.ok());
+  CHECK(odd.code == StatusCode::internal);
+  CHECK(odd.message == "error");
+  const Status corrupt = Status::error(StatusCode::corrupt, "bad bytes");
+  CHECK_FALSE(corrupt.ok());
+  CHECK(corrupt.message == "bad bytes");
+}
+
+TEST_CASE("status: every code has its own name", "[status]") {
+  CHECK(std::string(ptz::status_code_name(StatusCode::ok)) == "ok");
+  CHECK(std::string(ptz::status_code_name(StatusCode::invalid_argument)) == "invalid_argument");
+  CHECK(std::string(ptz::status_code_name(StatusCode::corrupt)) == "corrupt");
+  CHECK(std::string(ptz::status_code_name(StatusCode::unsupported)) == "unsupported");
+  CHECK(std::string(ptz::status_code_name(StatusCode::limit_exceeded)) == "limit_exceeded");
+  CHECK(std::string(ptz::status_code_name(StatusCode::out_of_memory)) == "out_of_memory");
+  CHECK(std::string(ptz::status_code_name(StatusCode::internal)) == "internal");
+}
+
+// The README's table: every failure of the codec is bad input (2), out of memory
+// included, decided by its code rather than by its message.
+TEST_CASE("status: the tool's exit code follows from the status code", "[status]") {
+  CHECK(ptz::cli::exit_code(Status::success()) == ptz::cli::kOk);
+  for (StatusCode c : {StatusCode::invalid_argument, StatusCode::corrupt, StatusCode::unsupported,
+                       StatusCode::limit_exceeded, StatusCode::out_of_memory, StatusCode::internal}) {
+    INFO(ptz::status_code_name(c));
+    CHECK(ptz::cli::exit_code(Status::error(c, "out of memory")) == ptz::cli::kBadInput);
+  }
+  CHECK(ptz::cli::kBadInput == 2);
+}
