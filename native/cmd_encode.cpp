@@ -3,11 +3,11 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <array>
 #include <chrono>
 #include <cstdio>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "batch.h"
 #include "commands.h"
@@ -23,7 +23,8 @@ struct Job {
   int exit = kOk;
   std::string error, warning;
   EncodeStats stats;
-  double step = 0, seconds = 0;
+  EncodeProfile profile;  // for -v and --json
+  double seconds = 0;
 };
 
 std::string output_for(const EncodeArgs& a, const std::string& in) {
@@ -81,15 +82,12 @@ void encode_one(const EncodeArgs& a, uint64_t memory_limit, int candidate_thread
   opt.threads = candidate_threads;
   std::vector<uint8_t> out;
   show_stage(stages, job, "encoding");
-  Status s = encode(points.xyz.data(), points.size(), opt, out, &job.stats);
+  Status s = encode(points.xyz.data(), points.size(), opt, out, &job.stats, &job.profile);
   if (!s.ok()) {
     job.exit = exit_code(s);
     job.error = job.input + ": " + s.message;
     return;
   }
-  Header h;
-  read_header(out.data(), out.size(), h);
-  job.step = h.step;
   show_stage(stages, job, "writing");
   if (!write_file_atomic(job.output, out, err)) {
     job.exit = kIoError;
@@ -104,36 +102,38 @@ std::string summary(const Job& j) {
   const EncodeStats& s = j.stats;
   std::snprintf(buf, sizeof buf, "%s: %llu point%s -> %s, %.2f bpp (%s), step %.6g, %.2f s", j.input.c_str(),
                 (unsigned long long)s.points, s.points == 1 ? "" : "s", human_bytes(s.total_bytes).c_str(),
-                8.0 * s.total_bytes / double(s.points), coder_name(s.coder), j.step, j.seconds);
+                8.0 * s.total_bytes / double(s.points), coder_name(s.coder), s.step, j.seconds);
   return buf;
 }
 
 // What the chunks kept, from per-choice chunk counts: each choice kept by some chunk,
 // by its name, with its count when the file has several chunks ("rate", or
 // "paper 3, rate 1").
-template <size_t N, class Name>
-std::string kept(const std::array<uint32_t, N>& chunks_per_choice, uint32_t chunks, Name name) {
+template <class Choice, class Name>
+std::string kept(const std::vector<Choice>& choices, uint32_t chunks, Name name) {
   std::string out;
-  for (size_t i = 0; i < N; ++i) {
-    if (!chunks_per_choice[i]) continue;
+  for (const Choice& c : choices) {
+    if (!c.chunks) continue;
     if (!out.empty()) out += ", ";
-    out += name(i);
-    if (chunks > 1) out += " " + std::to_string(chunks_per_choice[i]);
+    out += name(c);
+    if (chunks > 1) out += " " + std::to_string(c.chunks);
   }
   return out;
 }
 
-// The spanning trees (EncodeStats::trees) and the neighbour graphs, as their k
-// nearest (EncodeStats::graphs), that the chunks kept.
-std::string trees_kept(const EncodeStats& s) {
-  return kept(s.trees, s.chunks, [](size_t i) { return std::string(tree_cost_name(i)); });
+// The spanning trees, by edge cost, and the neighbour graphs, as their k nearest,
+// that the chunks kept.
+std::string trees_kept(const Job& j) {
+  return kept(j.profile.trees, j.stats.chunks, [](const EncodeProfile::TreeChoice& c) { return std::string(c.cost); });
 }
-std::string graphs_kept(const EncodeStats& s) {
-  return kept(s.graphs, s.chunks, [](size_t i) { return std::to_string(kGraphNeighbours[i]); });
+std::string graphs_kept(const Job& j) {
+  return kept(j.profile.graphs, j.stats.chunks,
+              [](const EncodeProfile::GraphChoice& c) { return std::to_string(c.neighbours); });
 }
 
 std::string details(const Job& j) {
   const EncodeStats& s = j.stats;
+  const EncodeProfile& t = j.profile;
   const double n = double(s.points);
   double pp[4];
   predictor_percent(s.predictors, pp);
@@ -146,9 +146,9 @@ std::string details(const Job& j) {
       (unsigned long long)s.unique_points, s.chunks, (unsigned long long)s.parts, s.max_L, pp[0], pp[1], pp[2], pp[3],
       s.mean_correction, 8.0 * s.tree_bytes / n, 8.0 * s.geometry_bytes / n, 8.0 * s.duplicate_bytes / n,
       s.axial_bytes ? human_bytes(s.axial_bytes).c_str() : "-",
-      s.radial_bytes ? human_bytes(s.radial_bytes).c_str() : "-", trees_kept(s).c_str(), graphs_kept(s).c_str(),
-      s.quantize_seconds, s.graph_seconds, s.neighbours_seconds, s.rows_seconds, s.bounds_seconds, s.forest_seconds,
-      s.streams_seconds);
+      s.radial_bytes ? human_bytes(s.radial_bytes).c_str() : "-", trees_kept(j).c_str(), graphs_kept(j).c_str(),
+      t.quantize_seconds, t.graph_seconds, t.neighbours_seconds, t.rows_seconds, t.bounds_seconds, t.forest_seconds,
+      t.streams_seconds);
   return buf;
 }
 
@@ -173,16 +173,17 @@ void json_job(Json& js, const Job& j) {
     double predictors[4];  // B, L, R, F
     predictor_percent(s.predictors, predictors);
     js.array_field("predictors_percent", predictors);
-    js.field("spanning_tree", trees_kept(s));
-    js.field("graph_neighbours", graphs_kept(s));
+    js.field("spanning_tree", trees_kept(j));
+    js.field("graph_neighbours", graphs_kept(j));
+    const EncodeProfile& t = j.profile;
     js.field("seconds", j.seconds);
-    js.field("quantize_seconds", s.quantize_seconds);
-    js.field("graph_seconds", s.graph_seconds);
-    js.field("neighbours_seconds", s.neighbours_seconds);
-    js.field("rows_seconds", s.rows_seconds);
-    js.field("bounds_seconds", s.bounds_seconds);
-    js.field("forest_seconds", s.forest_seconds);
-    js.field("streams_seconds", s.streams_seconds);
+    js.field("quantize_seconds", t.quantize_seconds);
+    js.field("graph_seconds", t.graph_seconds);
+    js.field("neighbours_seconds", t.neighbours_seconds);
+    js.field("rows_seconds", t.rows_seconds);
+    js.field("bounds_seconds", t.bounds_seconds);
+    js.field("forest_seconds", t.forest_seconds);
+    js.field("streams_seconds", t.streams_seconds);
   }
   js.end_object();
 }

@@ -47,7 +47,7 @@ struct EncodeArgs {
   int bits = 12;
   Coder coder = Coder::automatic;
   int effort = 1;
-  uint64_t chunk_points = 0;    // 0: the library's default (kDefaultChunkPoints)
+  uint64_t chunk_points = 0;    // 0: the library's default (EncodeOptions::chunk_points)
   int threads = 0;              // 0: one per core
   uint64_t max_memory_mib = 0;  // 0: 80% of the machine's memory, shared by the jobs
   bool force = false;

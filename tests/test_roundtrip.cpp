@@ -7,9 +7,12 @@
 #include <set>
 #include <string>
 
+#include "encode_limits.h"  // the codec's internal tuning: kEncoderBytesPerPoint
 #include "io/io.h"
+#include "knn.h"  // kGraphNeighbours
 #include "skip.h"
 #include "test_util.h"
+#include "tree_search.h"  // kTreeCosts, tree_cost_name
 
 using namespace ptz_test;
 
@@ -95,9 +98,10 @@ TEST_CASE("round trip: automatic coder keeps the smaller of axial and radial", "
 
 TEST_CASE("encoder: each stage's wall time is reported, and together they fit in the call", "[roundtrip]") {
   Points p = wavy_grid(80, 70);
-  ptz::EncodeStats st;
+  ptz::EncodeProfile st;
+  std::vector<uint8_t> out;
   const auto t0 = std::chrono::steady_clock::now();
-  encode_or_fail(p, ptz::Coder::automatic, 12, &st);
+  REQUIRE(ptz::encode(p.data(), p.size() / 3, {}, out, nullptr, &st).ok());
   const double call = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   CHECK(st.quantize_seconds > 0);
   CHECK(st.graph_seconds > 0);
@@ -109,6 +113,31 @@ TEST_CASE("encoder: each stage's wall time is reported, and together they fit in
   CHECK(st.rows_seconds > 0);
   CHECK(st.bounds_seconds > 0);
   CHECK(st.neighbours_seconds + st.rows_seconds + st.bounds_seconds <= st.graph_seconds);
+}
+
+TEST_CASE("encoder: the stats give the grid, as the header does, and a profile changes no byte", "[roundtrip]") {
+  for (const Points& p : {wavy_grid(60, 50), translated(random_noise(500), 1e6)}) {
+    for (int bits : {7, 12, 18}) {
+      INFO(bits << " bits");
+      ptz::EncodeOptions o;
+      o.bits = bits;
+      std::vector<uint8_t> plain, profiled;
+      ptz::EncodeStats st;
+      ptz::EncodeProfile profile;
+      REQUIRE(ptz::encode(p.data(), p.size() / 3, o, plain).ok());
+      REQUIRE(ptz::encode(p.data(), p.size() / 3, o, profiled, &st, &profile).ok());
+      CHECK(plain == profiled);
+      ptz::Header h;
+      REQUIRE(ptz::read_header(plain.data(), plain.size(), h).ok());
+      CHECK(st.bits == h.bits);
+      CHECK(st.bits == bits);
+      CHECK(st.step == h.step);
+      CHECK(st.origin == h.origin);
+      CHECK(st.total_bytes == plain.size());
+      CHECK(profile.trees.size() == ptz::kTreeCosts);
+      CHECK(profile.graphs.size() == ptz::kGraphSizes);
+    }
+  }
 }
 
 TEST_CASE("determinism: the same input gives the same bytes", "[roundtrip]") {
@@ -169,19 +198,33 @@ TEST_CASE("tree cost names: one per cost, distinct, none past the last", "[round
   CHECK(ptz::tree_cost_name(ptz::kTreeCosts) == nullptr);
 }
 
-// One cloud encoded at effort 1 and at effort 2, with the stats of each.
+// One cloud encoded at effort 1 and at effort 2, with the stats and the profile of
+// each.
 struct TwoEfforts {
   std::vector<uint8_t> one, two;
   ptz::EncodeStats s1, s2;
+  ptz::EncodeProfile p1, p2;
 };
 TwoEfforts encode_at_both_efforts(const Points& points) {
   std::vector<double> xyz(points.begin(), points.end());
   ptz::EncodeOptions opt;
   TwoEfforts r;
-  REQUIRE(ptz::encode(xyz.data(), xyz.size() / 3, opt, r.one, &r.s1).ok());
+  REQUIRE(ptz::encode(xyz.data(), xyz.size() / 3, opt, r.one, &r.s1, &r.p1).ok());
   opt.effort = 2;
-  REQUIRE(ptz::encode(xyz.data(), xyz.size() / 3, opt, r.two, &r.s2).ok());
+  REQUIRE(ptz::encode(xyz.data(), xyz.size() / 3, opt, r.two, &r.s2, &r.p2).ok());
   return r;
+}
+
+// How many chunks kept each tree cost, and each graph size, in the profile's order.
+std::vector<uint32_t> trees_kept(const ptz::EncodeProfile& p) {
+  std::vector<uint32_t> chunks;
+  for (const ptz::EncodeProfile::TreeChoice& c : p.trees) chunks.push_back(c.chunks);
+  return chunks;
+}
+std::vector<uint32_t> graphs_kept(const ptz::EncodeProfile& p) {
+  std::vector<uint32_t> chunks;
+  for (const ptz::EncodeProfile::GraphChoice& c : p.graphs) chunks.push_back(c.chunks);
+  return chunks;
 }
 
 // The rate tree wins by about 13% on the depth image and loses by about 4% on the
@@ -195,11 +238,13 @@ TEST_CASE("effort 2: the estimated-rate tree is kept for a depth image, not for 
   for (const Expect& e :
        {Expect{"depth image", depth_image(160, 120), true}, Expect{"curved sheet", wavy_grid(160, 140), false}}) {
     INFO(e.name);
-    const auto [one, two, s1, s2] = encode_at_both_efforts(e.points);
+    const auto [one, two, s1, s2, p1, p2] = encode_at_both_efforts(e.points);
     INFO("effort 1 " << one.size() << " B, effort 2 " << two.size() << " B");
-    CHECK(s1.trees == (std::array<uint32_t, ptz::kTreeCosts>{1, 0, 0, 0, 0}));  // effort 1: the paper's tree only
-    CHECK(s2.trees[0] + s2.trees[1] + s2.trees[2] + s2.trees[3] + s2.trees[4] == 1);
-    CHECK(s2.trees[4] == (e.rate ? 1u : 0u));
+    CHECK(trees_kept(p1) == std::vector<uint32_t>{1, 0, 0, 0, 0});  // effort 1: the paper's tree only
+    const std::vector<uint32_t> t2 = trees_kept(p2);
+    CHECK(t2[0] + t2[1] + t2[2] + t2[3] + t2[4] == 1);
+    CHECK(t2[4] == (e.rate ? 1u : 0u));
+    CHECK(std::string(p2.trees[4].cost) == "rate");
     CHECK(std::string(ptz::tree_cost_name(4)) == "rate");
     if (e.rate)
       CHECK(two.size() < one.size());
@@ -225,12 +270,13 @@ TEST_CASE("effort 2: tries every neighbour graph size and keeps one, effort 1 th
   for (const Expect& e : {Expect{"depth image", depth_image(160, 120)}, Expect{"curved sheet", wavy_grid(160, 140)},
                           Expect{"sphere and plane", concat(random_sphere(1500), plane_grid(25, 25))}}) {
     INFO(e.name);
-    const auto [one, two, s1, s2] = encode_at_both_efforts(e.points);
-    CHECK(s1.graphs == (std::array<uint32_t, ptz::kGraphSizes>{1, 0, 0, 0}));
+    const auto [one, two, s1, s2, p1, p2] = encode_at_both_efforts(e.points);
+    CHECK(graphs_kept(p1) == std::vector<uint32_t>{1, 0, 0, 0});
+    for (size_t g = 0; g < ptz::kGraphSizes; ++g) CHECK(p2.graphs[g].neighbours == ptz::kGraphNeighbours[g]);
     uint32_t kept = 0;
-    for (uint32_t c : s2.graphs) kept += c;
+    for (uint32_t c : graphs_kept(p2)) kept += c;
     CHECK(kept == 1);
-    other = other || !s2.graphs[0];
+    other = other || !graphs_kept(p2)[0];
     CHECK(two.size() <= one.size());
     // The header's parts are those of the graph that was kept.
     ptz::Cloud b;

@@ -10,6 +10,12 @@
 
 namespace ptz {
 
+// Unique points per chunk when EncodeOptions::chunk_points is 0.  A million points
+// keep a chunk's own costs (models that learn afresh, a root, the edges across a
+// cut) small beside its points, and still give a large scan chunks to spread over
+// the cores.
+constexpr uint64_t kDefaultChunkPoints = uint64_t(1) << 20;
+
 // How many slabs `n` unique points make at about `per_chunk` each: never more than
 // kMaxChunks, the most a decoder accepts (a tiny per_chunk would ask for more).
 size_t slab_count(uint64_t n, uint64_t per_chunk);

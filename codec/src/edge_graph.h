@@ -15,7 +15,7 @@
 #include <vector>
 
 #include "geometry.h"
-#include "ptz/ptz.h"
+#include "knn.h"
 
 namespace ptz {
 

@@ -2,6 +2,8 @@
 
 #include <string>
 
+#include "chunking.h"
+
 namespace ptz {
 namespace {
 
@@ -15,9 +17,7 @@ std::string memory_text(uint64_t bytes) {
 // The bytes the encoding of `count` points needs, as EncodeOptions::max_memory
 // counts them.
 uint64_t encoder_memory(size_t count, const EncodeOptions& opt) {
-  // Effort 2 keeps the neighbour graph and one finished candidate while it tries
-  // the other trees (measured: about 65 bytes per point more).
-  const uint64_t per_point = kEncoderBytesPerPoint + (opt.effort >= 2 ? 100 : 0);
+  const uint64_t per_point = kEncoderBytesPerPoint + (opt.effort >= 2 ? kEffort2BytesPerPoint : 0);
   const uint64_t per_chunk = opt.chunk_points ? opt.chunk_points : kDefaultChunkPoints;
   const int bits_asked = opt.bits >= kMinBits && opt.bits <= kMaxBits ? opt.bits : kMinBits;  // make_grid checks it
   return uint64_t(count) * per_point + (count > per_chunk ? uint64_t(8) << bits_asked : 0);

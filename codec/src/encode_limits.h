@@ -8,6 +8,13 @@
 
 namespace ptz {
 
+// Peak bytes the encoder allocates per input point (measured on regular scans),
+// and what effort 2 adds: it keeps the neighbour graph and one finished candidate
+// while it tries the other trees.  EncodeOptions::max_memory is checked against
+// them.
+constexpr uint64_t kEncoderBytesPerPoint = 320;
+constexpr uint64_t kEffort2BytesPerPoint = 100;
+
 // Success, or why encode() must refuse these points with these options.  The grid
 // (bits, coordinates) is checked after, by make_grid.
 Status check_encode_request(const double* xyz, size_t count, const EncodeOptions& opt);

@@ -12,6 +12,7 @@
 #include "container.h"
 #include "duplicates.h"
 #include "encode_limits.h"
+#include "knn.h"
 #include "morton_order.h"
 #include "parallel.h"
 #include "ptz/ptz.h"
@@ -80,20 +81,34 @@ void add_chunks(const std::vector<ChunkCode>& codes, EncodeStats& st, double& le
   for (const ChunkCode& c : codes) {
     st.parts += c.best.parts;
     st.max_L = std::max(st.max_L, c.best.max_L);
-    st.graph_seconds += c.times.graph;
-    st.neighbours_seconds += c.times.neighbours;
-    st.rows_seconds += c.times.rows;
-    st.bounds_seconds += c.times.bounds;
-    st.forest_seconds += c.times.forest;
-    st.streams_seconds += c.times.streams;
     st.tree_bytes += c.entry.tree_bytes;
     st.geometry_bytes += c.entry.geometry_bytes;
     st.duplicate_bytes += c.entry.duplicate_bytes;
     for (int p = 0; p < 4; ++p) st.predictors[p] += c.best.kept.predictors[p];
-    ++st.trees[c.best.tree];
-    ++st.graphs[c.best.graph];
     length_sum += c.best.kept.length_sum;
   }
+}
+
+// The profile of the chunks, after `quantize` seconds of quantising and merging.
+void profile_chunks(const std::vector<ChunkCode>& codes, double quantize, EncodeProfile& profile) {
+  StageTimes t;
+  t.quantize = quantize;
+  profile.trees.clear();
+  profile.graphs.clear();
+  for (size_t i = 0; i < kTreeCosts; ++i) profile.trees.push_back({tree_cost_name(i), 0});
+  for (int k : kGraphNeighbours) profile.graphs.push_back({k, 0});
+  for (const ChunkCode& c : codes) {
+    t += c.times;
+    ++profile.trees[c.best.tree].chunks;
+    ++profile.graphs[c.best.graph].chunks;
+  }
+  profile.quantize_seconds = t.quantize;
+  profile.graph_seconds = t.graph;
+  profile.forest_seconds = t.forest;
+  profile.streams_seconds = t.streams;
+  profile.neighbours_seconds = t.neighbours;
+  profile.rows_seconds = t.rows;
+  profile.bounds_seconds = t.bounds;
 }
 
 // The .ptz file of the chunks, whose streams are moved into it.
@@ -129,30 +144,37 @@ void sizes_per_coder(const std::vector<ChunkCode>& codes, size_t file_bytes, Enc
   }
 }
 
+// The unique grid points of the cloud, in (x, y, z) order.
+UniquePoints unique_grid_points(const double* xyz, size_t count, const Grid& grid) {
+  std::vector<uint32_t> q;
+  quantize(xyz, count, grid, q);
+  return merge_duplicates(q, grid.bits);
+}
+
 Status encode_cloud(const double* xyz, size_t count, const EncodeOptions& opt, std::vector<uint8_t>& out,
-                    EncodeStats* stats_out) {
+                    EncodeStats* stats_out, EncodeProfile* profile) {
   out.clear();
   if (Status s = check_encode_request(xyz, count, opt); !s.ok()) return s;
   StageClock lap;
-  EncodeStats st;
   Grid grid;
   if (std::string e = make_grid(xyz, count, opt.bits, grid); !e.empty())
     return Status::error(StatusCode::invalid_argument, e);
-  UniquePoints u;
-  {
-    std::vector<uint32_t> q;
-    quantize(xyz, count, grid, q);
-    u = merge_duplicates(q, grid.bits);
-  }
-  lap(st.quantize_seconds);
+  UniquePoints u = unique_grid_points(xyz, count, grid);
+  double quantize_seconds = 0;
+  lap(quantize_seconds);
+  EncodeStats st;
   st.points = count;
   st.unique_points = u.points.size();
+  st.bits = grid.bits;
+  for (int a = 0; a < 3; ++a) st.origin[a] = grid.origin[a];
+  st.step = grid.step;
   std::vector<ChunkCode> codes = encode_chunks(std::move(u), opt, grid.bits);
   double length_sum = 0;
   add_chunks(codes, st, length_sum);
   st.chunks = uint32_t(codes.size());
   st.coder = codes[0].best.kept.coder;
   st.contexts = codes[0].best.kept.contexts;
+  if (profile) profile_chunks(codes, quantize_seconds, *profile);
   write_file(grid, count, codes, out);
   sizes_per_coder(codes, out.size(), st);
   const uint64_t non_roots = st.unique_points - st.parts;
@@ -162,28 +184,33 @@ Status encode_cloud(const double* xyz, size_t count, const EncodeOptions& opt, s
   return Status::success();
 }
 
+// What a failed call leaves.
+void reset(std::vector<uint8_t>& out, EncodeStats* stats, EncodeProfile* profile) {
+  out.clear();
+  if (stats) *stats = EncodeStats{};
+  if (profile) *profile = EncodeProfile{};
+}
+
 }  // namespace
 
 // The encoder is native only, so it may use exceptions inside; none crosses the API.
-Status encode(const double* xyz, size_t count, const EncodeOptions& opt, std::vector<uint8_t>& out,
-              EncodeStats* stats) {
-  if (stats) *stats = EncodeStats{};  // what a failed call leaves
+Status encode(const double* xyz, size_t count, const EncodeOptions& opt, std::vector<uint8_t>& out, EncodeStats* stats,
+              EncodeProfile* profile) {
+  reset(out, stats, profile);
   try {
     try {
-      return encode_cloud(xyz, count, opt, out, stats);
+      return encode_cloud(xyz, count, opt, out, stats, profile);
     } catch (const std::system_error&) {
       // A helper thread that could not start (std::async): the same file on this
       // thread alone, as the bytes do not depend on the thread count.
       if (opt.threads <= 1) throw;
       EncodeOptions one = opt;
       one.threads = 1;
-      out.clear();
-      if (stats) *stats = EncodeStats{};
-      return encode_cloud(xyz, count, one, out, stats);
+      reset(out, stats, profile);
+      return encode_cloud(xyz, count, one, out, stats, profile);
     }
   } catch (const std::bad_alloc&) {
-    out.clear();
-    if (stats) *stats = EncodeStats{};
+    reset(out, stats, profile);
     try {
       return Status::error(StatusCode::out_of_memory,
                            "out of memory while encoding " + std::to_string(count) + " points");
@@ -191,8 +218,7 @@ Status encode(const double* xyz, size_t count, const EncodeOptions& opt, std::ve
       return Status::error(StatusCode::out_of_memory, "out of memory");  // short enough to need no allocation
     }
   } catch (const std::exception& e) {
-    out.clear();
-    if (stats) *stats = EncodeStats{};
+    reset(out, stats, profile);
     return Status::error(StatusCode::internal, std::string("encoding failed: ") + e.what());
   }
 }

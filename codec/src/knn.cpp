@@ -9,7 +9,6 @@
 #include <nanoflann.hpp>
 
 #include "parallel.h"
-#include "ptz/ptz.h"
 #include "radix_sort.h"
 
 namespace ptz {

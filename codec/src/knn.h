@@ -17,6 +17,13 @@
 
 namespace ptz {
 
+// The sizes of neighbour graph the encoder builds, as the k nearest each point
+// keeps: effort 1 builds the first only, effort 2 each of them (tree_search).  The
+// search keeps a list of fixed length, in registers, for each; any other k takes
+// a slower general loop.  The format does not depend on them.
+constexpr size_t kGraphSizes = 4;
+constexpr int kGraphNeighbours[kGraphSizes] = {6, 4, 5, 8};
+
 // The k nearest other points of every point: index[i * k .. i * k + count[i]).
 struct NearestNeighbours {
   int k = 0;

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "edge_graph.h"
+#include "knn.h"
 #include "spanning_tree.h"
 
 namespace ptz {
@@ -15,7 +16,7 @@ namespace {
 // search over lateral penalties 2, 3.5, 5 and base factors 0, 0.5, 1 kept the four
 // whose per-model minimum was smallest in sum), and the estimated-rate cost, which
 // wins on depth images and rough scans where those four lose.  This order is that
-// of EncodeStats::trees and tree_cost_name().
+// of EncodeProfile::trees and tree_cost_name().
 struct NamedTreeCost {
   const char* name;
   TreeCost cost;

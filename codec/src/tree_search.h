@@ -14,6 +14,12 @@
 
 namespace ptz {
 
+// The spanning-tree edge costs effort 2 tries, in the order of
+// EncodeProfile::trees; tree_cost_name(i) is the i-th's short name ("paper", ...,
+// "rate"), or nullptr past the last.
+constexpr size_t kTreeCosts = 5;
+const char* tree_cost_name(size_t i);
+
 // What one chunk's search kept: the smallest candidate (the first of equals), the
 // best stream bytes of each coder with its graph and tree (0: not tried), the
 // indices of that tree's cost (tree_cost_name) and graph's size

@@ -79,51 +79,34 @@ struct EncodeOptions {
   int bits = 12;                   // bits per coordinate, kMinBits..kMaxBits
   Coder coder = Coder::automatic;  // automatic: encode both, keep the smaller
   // Refuse, before allocating, clouds whose encoding would need more than this
-  // many bytes (0: no limit).  The estimate is kEncoderBytesPerPoint per point (100
-  // more at effort 2), and 8 x 2^bits bytes more for a cloud of more than
-  // chunk_points points (the table that places the cuts); a fixed part of about
-  // 0.6 MB (models, tables) is not counted.
+  // many bytes (0: no limit).  The estimate is 320 bytes a point (420 at effort 2),
+  // and 8 x 2^bits bytes more for a cloud of more than chunk_points points (the
+  // table that places the cuts); a fixed part of about 0.6 MB (models, tables) is
+  // not counted.
   uint64_t max_memory = 0;
   // Threads the encoder may use for its candidate encodings (1: none started).
   int threads = 1;
-  // 1: one spanning tree.  2: five tree costs, the smallest file kept (about 3x the
-  // encoding time, 0-7% smaller; the decoder is unaffected).
+  // 1: the paper's spanning tree on one neighbour graph.  2: four neighbour graphs
+  // and five tree edge costs, the smallest file kept (several times the encoding
+  // time for a file a few percent smaller; the decoder is unaffected).
   int effort = 1;
-  // About this many unique points per chunk (0: kDefaultChunkPoints).  A larger
-  // cloud is cut into slabs across its longest axis, each an independent chunk,
-  // which the encoder and the decoder can work on in parallel.  Points that share
-  // a grid coordinate on that axis stay in one slab, so a chunk may hold more than
-  // this (a grid's whole row), and there are never more than kMaxChunks chunks.
+  // About this many unique points per chunk (0: 2^20).  A larger cloud is cut into
+  // slabs across its longest axis, each an independent chunk, which the encoder and
+  // the decoder can work on in parallel.  Points that share a grid coordinate on
+  // that axis stay in one slab, so a chunk may hold more than this (a grid's whole
+  // row), and there are never more than 2^20 chunks.
   uint64_t chunk_points = 0;
 };
 
-// A million points keep a chunk's own costs (models that learn afresh, a root,
-// the edges across a cut) small: the synthetic 4 M- and 16 M-point scans came out
-// 0.5% and 2.6% smaller in such chunks than in one (README, "Large scans").
-constexpr uint64_t kDefaultChunkPoints = uint64_t(1) << 20;
-
-// Peak bytes the encoder allocates per input point (measured on regular scans,
-// see README), used for EncodeOptions::max_memory.
-constexpr uint64_t kEncoderBytesPerPoint = 320;
-
-// What the encoder measured; all sizes in bytes of the final file.
-// The spanning-tree edge costs effort 2 tries, in the order of EncodeStats::trees.
-constexpr size_t kTreeCosts = 5;
-// The short name of the i-th ("paper", ..., "rate"), or nullptr past the last.
-const char* tree_cost_name(size_t i);
-
-// The sizes of neighbour graph the encoder builds, as the k nearest each point
-// keeps, in the order of EncodeStats::graphs: effort 1 builds the first only,
-// effort 2 each of them (with the paper's tree, and then the other tree costs on the
-// one whose file was smallest).  The format does not depend on them.
-constexpr size_t kGraphSizes = 4;
-constexpr int kGraphNeighbours[kGraphSizes] = {6, 4, 5, 8};
-
+// What the encoder wrote; all sizes in bytes of the final file.
 struct EncodeStats {
   uint64_t points = 0;                   // input points
   uint64_t unique_points = 0;            // after quantisation and merging duplicates
   uint64_t parts = 0;                    // trees in the spanning forest(s)
   uint32_t chunks = 1;                   // chunks of the file
+  int bits = 0;                          // bits per coordinate of the grid
+  std::array<double, 3> origin{};        // world position of grid cell (0,0,0), as in the Header
+  double step = 0;                       // world size of one grid step, as in the Header
   double max_L = 0;                      // largest per-part MST bound L, in grid steps
   double mean_correction = 0;            // L2 mean length of the corrections, grid steps
   std::array<uint64_t, 4> predictors{};  // B, L, R, F counts
@@ -133,14 +116,12 @@ struct EncodeStats {
   // File size with each coder: 0 for one not tried on the whole file (a file of
   // several chunks tries both on its first chunk only, and the kept one on all).
   size_t axial_bytes = 0, radial_bytes = 0;
-  // How many chunks kept the spanning tree of each edge cost, by its place in effort
-  // 2's list, whose names tree_cost_name() gives: 0 the paper's cost with the
-  // lateral credit (effort 1's only cost), 1 that with a base credit, 2 and 3
-  // lateral penalties of 2 and 3.5 steps, 4 the estimated rate.
-  std::array<uint32_t, kTreeCosts> trees{};
-  // How many chunks kept the neighbour graph of each size, by its place in
-  // kGraphNeighbours.
-  std::array<uint32_t, kGraphSizes> graphs{};
+};
+
+// Where an encoding's time went and which of effort 2's choices it kept: for
+// tuning and the tool's -v, filled only when asked for.  Informational; its
+// fields may change between versions, and the file never depends on them.
+struct EncodeProfile {
   // Wall time of each stage, seconds: quantising and merging duplicates, the
   // neighbour graph, the spanning forest(s) with their edges, normals and child
   // lists, and the candidate encodings (all trees, for effort 2).  With several
@@ -149,14 +130,32 @@ struct EncodeStats {
   // The neighbour graph's three parts, which graph_seconds includes: the k nearest
   // neighbours, the symmetric rows, and the bounds L with the parts and the pruning.
   double neighbours_seconds = 0, rows_seconds = 0, bounds_seconds = 0;
+  // How many chunks kept each spanning-tree edge cost, one entry per cost in the
+  // order effort 2 tries them: "paper" (the paper's cost with a lateral credit,
+  // effort 1's only cost), "paper+base" (with a base credit too), "lateral-2" and
+  // "lateral-3.5" (other lateral penalties, in grid steps), "rate" (the estimated
+  // bits of the edge's correction).
+  struct TreeChoice {
+    const char* cost;
+    uint32_t chunks;
+  };
+  std::vector<TreeChoice> trees;
+  // How many chunks kept each neighbour graph, by the nearest each point keeps, in
+  // the order effort 2 builds them (effort 1 builds the first only).
+  struct GraphChoice {
+    int neighbours;
+    uint32_t chunks;
+  };
+  std::vector<GraphChoice> graphs;
 };
 
 // Encodes `count` points given as interleaved x,y,z doubles.  All coordinates must
 // be finite and their bounding box no smaller than about 1e-300 x (2^bits - 1) on
 // its longest side, unless all points are equal (a smaller step could not be
-// multiplied back exactly).  `out` receives the complete .ptz file.
+// multiplied back exactly).  `out` receives the complete .ptz file; `stats` and
+// `profile`, where given, what was written and where the time went.
 Status encode(const double* xyz, size_t count, const EncodeOptions& options, std::vector<uint8_t>& out,
-              EncodeStats* stats = nullptr);
+              EncodeStats* stats = nullptr, EncodeProfile* profile = nullptr);
 
 // The fixed part of a .ptz file (see FORMAT.md).
 struct Header {
