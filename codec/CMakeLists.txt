@@ -26,6 +26,15 @@ set(PTZ_ENCODE_SOURCES
   src/tree_search.cpp
 )
 
+# The library's version is the public header's (ptz::kVersionMajor...): the project's
+# must say the same.
+file(STRINGS include/ptz/ptz.h PTZ_VERSION_LINE REGEX "constexpr int kVersionMajor")
+string(REGEX REPLACE ".*kVersionMajor = ([0-9]+), kVersionMinor = ([0-9]+), kVersionPatch = ([0-9]+).*"
+       "\\1.\\2.\\3" PTZ_HEADER_VERSION "${PTZ_VERSION_LINE}")
+if(NOT PTZ_HEADER_VERSION STREQUAL PROJECT_VERSION)
+  message(FATAL_ERROR "ptz.h says version ${PTZ_HEADER_VERSION}, CMakeLists.txt ${PROJECT_VERSION}")
+endif()
+
 add_library(ptz_decode STATIC ${PTZ_DECODE_SOURCES})
 target_include_directories(ptz_decode PUBLIC include PRIVATE src)
 target_compile_options(ptz_decode PRIVATE ${PTZ_DETERMINISTIC_FLAGS} ${PTZ_WARNINGS})

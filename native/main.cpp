@@ -4,6 +4,7 @@
 #include <cctype>
 #include <cstdio>
 #include <map>
+#include <string>
 
 #include "commands.h"
 #include "files.h"
@@ -22,7 +23,8 @@ int main(int argc, char** argv) {
   remove_temporaries_on_signals();  // Ctrl-C leaves no NAME.tmp.XXXXXX behind
   CLI::App app{"ptz: spanning-tree compression of dense point clouds (Merry, Marais & Gain)"};
   app.require_subcommand(1);
-  app.set_version_flag("--version", "ptz 1.0.0 (format version 1)");
+  app.set_version_flag("--version", std::string("ptz ") + ptz::version() + " (format version " +
+                                        std::to_string(ptz::kFormatMajor) + ")");
 
   EncodeArgs enc;
   std::map<std::string, ptz::Coder> coders{

@@ -1,13 +1,16 @@
 // The public header's contract beside the calls: what a Status carries, how the
-// tool turns it into an exit code.  (Which call gives which code is tested where
+// tool turns it into an exit code, and the versions.  (Which call gives which code is tested where
 // the call is: test_hostile.cpp, test_roundtrip.cpp, test_chunks.cpp,
 // test_api_limits.cpp.)
 #include <catch2/catch.hpp>
 
+#include <fstream>
 #include <string>
 
 #include "../native/commands.h"
+#include "checksum.h"
 #include "ptz/ptz.h"
+#include "test_util.h"
 
 using ptz::Status;
 using ptz::StatusCode;
@@ -45,4 +48,32 @@ TEST_CASE("status: the tool's exit code follows from the status code", "[status]
     CHECK(ptz::cli::exit_code(Status::error(c, "out of memory")) == ptz::cli::kBadInput);
   }
   CHECK(ptz::cli::kBadInput == 2);
+}
+
+TEST_CASE("version: the library's text matches its numbers", "[status]") {
+  CHECK(std::string(ptz::version()) == std::to_string(ptz::kVersionMajor) + "." + std::to_string(ptz::kVersionMinor) +
+                                           "." + std::to_string(ptz::kVersionPatch));
+}
+
+TEST_CASE("version: the format version written is FORMAT.md's, and any minor version reads", "[status]") {
+  std::ifstream spec(PTZ_TEST_DATA "/../../FORMAT.md");
+  std::string title;
+  REQUIRE(std::getline(spec, title));
+  const std::string expected = "version " + std::to_string(ptz::kFormatMajor) + "." + std::to_string(ptz::kFormatMinor);
+  INFO(title);
+  CHECK(title.size() >= expected.size());
+  CHECK(title.substr(title.size() - expected.size()) == expected);
+
+  std::vector<uint8_t> f = ptz_test::encode_or_fail(ptz_test::wavy_grid(20, 20), ptz::Coder::axial);
+  CHECK(f[4] == ptz::kFormatMajor);  // FORMAT.md 1.1: version_major, version_minor
+  CHECK(f[5] == ptz::kFormatMinor);
+  ptz::Header h;
+  REQUIRE(ptz::read_header(f.data(), f.size(), h).ok());
+  CHECK(h.version == ptz::kFormatMajor);
+  // A later minor version only gives meaning to reserved fields: this decoder reads it.
+  f[5] = uint8_t(ptz::kFormatMinor + 1);
+  const uint32_t crc = ptz::crc32(f.data(), f.size() - 4);
+  for (int b = 0; b < 4; ++b) f[f.size() - 4 + b] = uint8_t(crc >> (8 * b));
+  ptz::Cloud c;
+  CHECK(ptz::decode(f.data(), f.size(), c).ok());
 }

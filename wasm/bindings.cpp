@@ -9,7 +9,8 @@
 //   readHeader(bytes)      -> header fields only
 //   release()              frees the buffers the views alias
 //   warmUp()               decodes the built-in warm-up scan (see below); returns the points decoded
-//   version(), heapBytes()
+//   version()              the library's version ("1.0.0"), ptz::version()
+//   heapBytes()
 //
 // `bytes` is a Uint8Array (embind copies it into wasm memory).  Failures come back
 // as {error: message, code}, code a ptz::StatusCode's name ("corrupt",
@@ -26,10 +27,6 @@
 #include <cstdint>
 #include <string>
 #include <vector>
-
-#ifndef PTZ_WASM_VERSION
-#define PTZ_WASM_VERSION "dev"
-#endif
 
 using emscripten::val;
 
@@ -218,7 +215,7 @@ double warm_up() {
   return points;
 }
 
-std::string version() { return PTZ_WASM_VERSION; }
+std::string version() { return ptz::version(); }
 
 double heapBytes() { return double(emscripten_get_heap_size()); }
 

@@ -13,8 +13,8 @@ void write_container(const Header& h, uint16_t flags, const std::vector<ChunkEnt
   out.clear();
   ByteWriter w(out);
   w.bytes(kMagic, 4);
-  w.u8(kVersionMajor);
-  w.u8(kVersionMinor);
+  w.u8(uint8_t(kFormatMajor));
+  w.u8(uint8_t(kFormatMinor));
   w.u16(flags);
   w.u64(h.points);
   w.u8(uint8_t(h.bits));
@@ -81,9 +81,10 @@ Status read_container(const uint8_t* data, size_t size, FileLayout& L) {
   h.step = r.f64();
   if (r.failed || size < kFileHeaderBytes + kChecksumBytes)
     return Status::error(StatusCode::corrupt, "truncated .ptz header");
-  if (h.version != kVersionMajor)
-    return Status::error(StatusCode::unsupported,
-                         "unsupported .ptz version " + std::to_string(h.version) + " (this decoder reads version 1)");
+  if (h.version != kFormatMajor)
+    return Status::error(StatusCode::unsupported, "unsupported .ptz version " + std::to_string(h.version) +
+                                                      " (this decoder reads version " + std::to_string(kFormatMajor) +
+                                                      ")");
   uint32_t stored = uint32_t(data[size - 4]) | uint32_t(data[size - 3]) << 8 | uint32_t(data[size - 2]) << 16 |
                     uint32_t(data[size - 1]) << 24;
   if (crc32(data, size - 4) != stored) return checksum_error(data, size, nchunks);

@@ -1,4 +1,4 @@
-// The .ptz container, version 1 (FORMAT.md is the byte-by-byte specification).
+// The .ptz container, format version 1 (kFormatMajor; FORMAT.md is the byte-by-byte specification).
 //
 //   file header (64 bytes) | chunk table (40 bytes per chunk) | chunk payloads | CRC-32
 //
@@ -14,8 +14,6 @@
 namespace ptz {
 
 constexpr uint8_t kMagic[4] = {0x89, 'P', 'T', 'Z'};
-constexpr uint8_t kVersionMajor = 1;
-constexpr uint8_t kVersionMinor = 0;
 constexpr size_t kFileHeaderBytes = 64;
 constexpr size_t kChunkEntryBytes = 40;
 constexpr size_t kChecksumBytes = 4;

@@ -1,8 +1,16 @@
 // The names of the public header's values, for messages and machine-readable
-// output.
+// output, and the version as text.
+#include <string>
+
 #include "ptz/ptz.h"
 
 namespace ptz {
+
+const char* version() {
+  static const std::string text =
+      std::to_string(kVersionMajor) + "." + std::to_string(kVersionMinor) + "." + std::to_string(kVersionPatch);
+  return text.c_str();
+}
 
 const char* status_code_name(StatusCode code) {
   switch (code) {

@@ -26,6 +26,15 @@
 
 namespace ptz {
 
+// The library's version (the ptz tool's and the WebAssembly decoder's too), and
+// the .ptz format version it writes (FORMAT.md).  It reads every file of format
+// major version kFormatMajor, whatever its minor version; Header::version is a
+// file's major version.
+constexpr int kVersionMajor = 1, kVersionMinor = 0, kVersionPatch = 0;
+constexpr int kFormatMajor = 1, kFormatMinor = 0;
+// The library's version as text: "1.0.0".
+const char* version();
+
 // What went wrong, for a caller to branch on; the message says it to a person.
 enum class StatusCode : uint8_t {
   ok = 0,
@@ -159,7 +168,7 @@ Status encode(const double* xyz, size_t count, const EncodeOptions& options, std
 
 // The fixed part of a .ptz file (see FORMAT.md).
 struct Header {
-  int version = 0;
+  int version = 0;      // the format's major version: kFormatMajor
   uint64_t points = 0;  // decoded point count, duplicates included
   uint64_t unique_points = 0;
   uint64_t parts = 0;
