@@ -77,7 +77,7 @@ int measure(const std::string& path, const BenchArgs& a, Row& row, std::string& 
   for (Coder c : {Coder::axial, Coder::radial}) {
     EncodeOptions opt;
     opt.bits = a.bits;
-    opt.coder = c;
+    opt.coder = c == Coder::axial ? CoderChoice::axial : CoderChoice::radial;
     std::vector<uint8_t> out;
     EncodeStats st;
     std::vector<double> times;

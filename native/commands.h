@@ -45,7 +45,7 @@ struct EncodeArgs {
   std::vector<std::string> inputs;
   std::string output, directory;
   int bits = 12;
-  Coder coder = Coder::automatic;
+  CoderChoice coder = CoderChoice::automatic;
   int effort = 1;
   uint64_t chunk_points = 0;    // 0: the library's default (EncodeOptions::chunk_points)
   int threads = 0;              // 0: one per core

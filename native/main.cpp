@@ -27,8 +27,9 @@ int main(int argc, char** argv) {
                                         std::to_string(ptz::kFormatMajor) + ")");
 
   EncodeArgs enc;
-  std::map<std::string, ptz::Coder> coders{
-      {"auto", ptz::Coder::automatic}, {"axial", ptz::Coder::axial}, {"radial", ptz::Coder::radial}};
+  std::map<std::string, ptz::CoderChoice> coders;
+  for (ptz::CoderChoice c : {ptz::CoderChoice::automatic, ptz::CoderChoice::axial, ptz::CoderChoice::radial})
+    coders[ptz::coder_choice_name(c)] = c;
   CLI::App* e = app.add_subcommand("encode", "Encode point files (PLY, PCD, XYZ/PTS/TXT/CSV/ASC, OBJ, OFF) to .ptz");
   e->add_option("inputs", enc.inputs, "Input files ('-' for standard input)")->required();
   auto* out_opt = e->add_option("-o,--output", enc.output, "Output file (one input only; '-' for standard output)");

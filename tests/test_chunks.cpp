@@ -18,8 +18,8 @@ struct Encoded {
   ptz::EncodeStats stats;
 };
 
-Encoded encode_chunked(const Points& p, uint64_t chunk_points, ptz::Coder coder = ptz::Coder::automatic, int effort = 1,
-                       int threads = 1) {
+Encoded encode_chunked(const Points& p, uint64_t chunk_points, ptz::CoderChoice coder = ptz::CoderChoice::automatic,
+                       int effort = 1, int threads = 1) {
   ptz::EncodeOptions o;
   o.coder = coder;
   o.chunk_points = chunk_points;
@@ -44,8 +44,8 @@ ptz::Cloud decode_or_fail(const std::vector<uint8_t>& f, int threads = 1) {
 
 TEST_CASE("chunks: a cloud over chunk_points becomes slabs that decode to exactly its points", "[chunks]") {
   const Points p = wavy_grid(120, 100);  // 12,000 points
-  for (ptz::Coder coder : {ptz::Coder::axial, ptz::Coder::radial, ptz::Coder::automatic}) {
-    INFO(ptz::coder_name(coder));
+  for (ptz::CoderChoice coder : {ptz::CoderChoice::axial, ptz::CoderChoice::radial, ptz::CoderChoice::automatic}) {
+    INFO(ptz::coder_choice_name(coder));
     const Encoded e = encode_chunked(p, 2500, coder);
     CHECK(e.stats.chunks == 5);
     ptz::Header h;
@@ -54,7 +54,7 @@ TEST_CASE("chunks: a cloud over chunk_points becomes slabs that decode to exactl
     CHECK(h.parts >= 5);  // at least a tree per chunk
     const ptz::Cloud c = decode_or_fail(e.file);
     CHECK(decoded_grid(c) == expected_grid(p, c.header));
-    if (coder != ptz::Coder::automatic) CHECK(h.coder == coder);
+    if (coder != ptz::CoderChoice::automatic) CHECK(only(h.coder) == coder);
   }
 }
 
@@ -107,8 +107,8 @@ TEST_CASE("chunks: the same bytes on any number of encoder threads, at effort 1 
   const Points p = wavy_grid(110, 90);
   for (int effort : {1, 2}) {
     INFO("effort " << effort);
-    const Encoded a = encode_chunked(p, 3000, ptz::Coder::automatic, effort, 1);
-    const Encoded b = encode_chunked(p, 3000, ptz::Coder::automatic, effort, 4);
+    const Encoded a = encode_chunked(p, 3000, ptz::CoderChoice::automatic, effort, 1);
+    const Encoded b = encode_chunked(p, 3000, ptz::CoderChoice::automatic, effort, 4);
     CHECK(a.file == b.file);
     CHECK(a.stats.chunks == 4);
     const ptz::Cloud c = decode_or_fail(a.file);
@@ -140,7 +140,7 @@ TEST_CASE("chunks: a cut never splits one coordinate, so slabs may be fewer than
 TEST_CASE("chunks: decode_chunks gives a range of chunks, and a partition's ranges in order are decode()", "[chunks]") {
   const Points p =
       concat(wavy_grid(120, 100), plane_grid(20, 20, 0.01));  // a sheet and a plane across it: 12,400 points
-  const Encoded e = encode_chunked(p, 2000, ptz::Coder::radial);
+  const Encoded e = encode_chunked(p, 2000, ptz::CoderChoice::radial);
   ptz::Header h;
   REQUIRE(ptz::read_header(e.file.data(), e.file.size(), h).ok());
   REQUIRE(h.chunks >= 6);

@@ -77,7 +77,7 @@ TEST_CASE("round trip: every bit depth from 4 to 21", "[roundtrip]") {
 TEST_CASE("round trip: more points than a coarse grid has cells become counted duplicates", "[roundtrip]") {
   Points p = random_noise(30000);
   ptz::EncodeStats st;
-  std::vector<uint8_t> f = encode_or_fail(p, ptz::Coder::automatic, 4, &st);
+  std::vector<uint8_t> f = encode_or_fail(p, ptz::CoderChoice::automatic, 4, &st);
   CHECK(st.unique_points <= 16 * 16 * 16);
   CHECK(st.points == 30000);
   ptz::Cloud c;
@@ -88,7 +88,7 @@ TEST_CASE("round trip: more points than a coarse grid has cells become counted d
 TEST_CASE("round trip: automatic coder keeps the smaller of axial and radial", "[roundtrip]") {
   for (const Points& p : {random_sphere(4000), wavy_grid(300, 240)}) {
     ptz::EncodeStats st;
-    std::vector<uint8_t> best = encode_or_fail(p, ptz::Coder::automatic, 12, &st);
+    std::vector<uint8_t> best = encode_or_fail(p, ptz::CoderChoice::automatic, 12, &st);
     size_t axial = encode_or_fail(p, ptz::Coder::axial).size(), radial = encode_or_fail(p, ptz::Coder::radial).size();
     CHECK(best.size() == std::min(axial, radial));
     CHECK(st.axial_bytes == axial);
@@ -142,7 +142,7 @@ TEST_CASE("encoder: the stats give the grid, as the header does, and a profile c
 
 TEST_CASE("determinism: the same input gives the same bytes", "[roundtrip]") {
   Points p = wavy_grid(70, 60);
-  CHECK(encode_or_fail(p, ptz::Coder::automatic) == encode_or_fail(p, ptz::Coder::automatic));
+  CHECK(encode_or_fail(p, ptz::CoderChoice::automatic) == encode_or_fail(p, ptz::CoderChoice::automatic));
 }
 
 TEST_CASE("determinism: candidate encodings on threads give the same bytes as on one", "[roundtrip]") {
@@ -289,12 +289,12 @@ TEST_CASE("effort 2: tries every neighbour graph size and keeps one, effort 1 th
 
 TEST_CASE("lossless re-encoding: decode, encode again and decode give the same points", "[roundtrip]") {
   Points p = concat(wavy_grid(50, 50), random_noise(200));
-  std::vector<uint8_t> first = encode_or_fail(p, ptz::Coder::automatic);
+  std::vector<uint8_t> first = encode_or_fail(p, ptz::CoderChoice::automatic);
   ptz::Cloud a;
   REQUIRE(ptz::decode(first.data(), first.size(), a).ok());
   Points world(a.q.size());
   ptz::dequantize(a, world.data());
-  std::vector<uint8_t> second = encode_or_fail(world, ptz::Coder::automatic);
+  std::vector<uint8_t> second = encode_or_fail(world, ptz::CoderChoice::automatic);
   ptz::Cloud b;
   REQUIRE(ptz::decode(second.data(), second.size(), b).ok());
   CHECK(decoded_grid(a) == decoded_grid(b));
@@ -307,8 +307,8 @@ TEST_CASE("spanning forest: two far-apart copies cost about twice one copy", "[r
   // 12 bits give one copy (16 * 0.59 / 65535 = 0.59 / 4095 to 0.02%).
   Points two = concat(one, translated(one, 15 * 0.59));
   ptz::EncodeStats s1, s2;
-  size_t a = encode_or_fail(one, ptz::Coder::automatic, 12, &s1).size();
-  size_t b = encode_or_fail(two, ptz::Coder::automatic, 16, &s2).size();
+  size_t a = encode_or_fail(one, ptz::CoderChoice::automatic, 12, &s1).size();
+  size_t b = encode_or_fail(two, ptz::CoderChoice::automatic, 16, &s2).size();
   CHECK(s2.parts == 2 * s1.parts);
   CHECK(double(b) <= 2.05 * double(a));
   CHECK(s2.max_L == Approx(s1.max_L).epsilon(0.2));  // no bridge edge between the copies
@@ -318,9 +318,9 @@ TEST_CASE("duplicates: every copy is kept and costs little", "[roundtrip]") {
   Points grid = wavy_grid(50, 50);
   Points four = concat(concat(grid, grid), concat(grid, grid));
   ptz::EncodeStats st;
-  std::vector<uint8_t> f = encode_or_fail(four, ptz::Coder::automatic, 12, &st);
+  std::vector<uint8_t> f = encode_or_fail(four, ptz::CoderChoice::automatic, 12, &st);
   CHECK(st.unique_points == grid.size() / 3);
-  size_t single = encode_or_fail(grid, ptz::Coder::automatic).size();
+  size_t single = encode_or_fail(grid, ptz::CoderChoice::automatic).size();
   CHECK(f.size() < single + single / 8);
   check_round_trip(four, ptz::Coder::radial);
 }
@@ -343,6 +343,9 @@ TEST_CASE("encoder: refuses empty, non-finite and out-of-range input with a mess
   o.bits = 22;
   CHECK(ptz::encode(fine.data(), 1, o, out).code == invalid);
   o.bits = 12;
+  o.coder = ptz::CoderChoice(9);  // no such choice
+  CHECK(ptz::encode(fine.data(), 1, o, out).code == invalid);
+  o.coder = ptz::CoderChoice::automatic;
   // Too many points: refused from the count alone, before the buffer is read.
   CHECK(ptz::encode(fine.data(), size_t(UINT32_MAX), o, out).code == limit);
   o.max_memory = 1000 * ptz::kEncoderBytesPerPoint;

@@ -77,3 +77,19 @@ TEST_CASE("version: the format version written is FORMAT.md's, and any minor ver
   ptz::Cloud c;
   CHECK(ptz::decode(f.data(), f.size(), c).ok());
 }
+
+TEST_CASE("coders: the encoder's choice names a stored coder, or automatic", "[status]") {
+  CHECK(std::string(ptz::coder_choice_name(ptz::CoderChoice::automatic)) == "auto");
+  CHECK(std::string(ptz::coder_choice_name(ptz::CoderChoice::axial)) == "axial");
+  CHECK(std::string(ptz::coder_choice_name(ptz::CoderChoice::radial)) == "radial");
+  CHECK(std::string(ptz::coder_name(ptz::Coder::axial)) == "axial");
+  CHECK(std::string(ptz::coder_name(ptz::Coder::radial)) == "radial");
+  const ptz_test::Points p = ptz_test::wavy_grid(30, 20);
+  for (ptz::Coder c : {ptz::Coder::axial, ptz::Coder::radial}) {
+    const std::vector<uint8_t> f = ptz_test::encode_or_fail(p, ptz_test::only(c));
+    ptz::Header h;
+    REQUIRE(ptz::read_header(f.data(), f.size(), h).ok());
+    CHECK(h.coder == c);
+    CHECK(f[17] == uint8_t(c));  // FORMAT.md 1.1: the coder byte
+  }
+}

@@ -110,7 +110,12 @@ inline std::vector<std::array<uint32_t, 3>> decoded_grid(const ptz::Cloud& c) {
   return v;
 }
 
-inline std::vector<uint8_t> encode_or_fail(const Points& p, ptz::Coder coder, int bits = 12,
+// The choice that writes coder `c` only.
+inline ptz::CoderChoice only(ptz::Coder c) {
+  return c == ptz::Coder::axial ? ptz::CoderChoice::axial : ptz::CoderChoice::radial;
+}
+
+inline std::vector<uint8_t> encode_or_fail(const Points& p, ptz::CoderChoice coder, int bits = 12,
                                            ptz::EncodeStats* stats = nullptr) {
   ptz::EncodeOptions o;
   o.coder = coder;
@@ -119,6 +124,10 @@ inline std::vector<uint8_t> encode_or_fail(const Points& p, ptz::Coder coder, in
   ptz::Status s = ptz::encode(p.data(), p.size() / 3, o, out, stats);
   if (!s.ok()) throw std::runtime_error("encode failed: " + s.message);
   return out;
+}
+inline std::vector<uint8_t> encode_or_fail(const Points& p, ptz::Coder coder, int bits = 12,
+                                           ptz::EncodeStats* stats = nullptr) {
+  return encode_or_fail(p, only(coder), bits, stats);
 }
 
 }  // namespace ptz_test

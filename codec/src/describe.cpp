@@ -29,8 +29,17 @@ const char* coder_name(Coder c) {
   switch (c) {
     case Coder::axial: return "axial";
     case Coder::radial: return "radial";
-    default: return "auto";
   }
+  return "unknown";
+}
+
+const char* coder_choice_name(CoderChoice c) {
+  switch (c) {
+    case CoderChoice::automatic: return "auto";
+    case CoderChoice::axial: return "axial";
+    case CoderChoice::radial: return "radial";
+  }
+  return "unknown";
 }
 
 }  // namespace ptz

@@ -26,7 +26,7 @@ uint64_t encoder_memory(size_t count, const EncodeOptions& opt) {
 }  // namespace
 
 Status check_encode_request(const double* xyz, size_t count, const EncodeOptions& opt) {
-  if (opt.coder != Coder::axial && opt.coder != Coder::radial && opt.coder != Coder::automatic)
+  if (opt.coder != CoderChoice::automatic && opt.coder != CoderChoice::axial && opt.coder != CoderChoice::radial)
     return Status::error(StatusCode::invalid_argument, "unknown correction coder");
   if (opt.effort < 1 || opt.effort > 2) return Status::error(StatusCode::invalid_argument, "effort must be 1 or 2");
   if (count == 0) return Status::error(StatusCode::invalid_argument, "no points to encode");

@@ -66,7 +66,7 @@ std::vector<ChunkCode> encode_chunks(UniquePoints u, const EncodeOptions& opt, i
   codes.resize(slabs.size());
   codes[0] = encode_chunk(std::move(slabs[0]), opt, bits, nullptr);
   EncodeOptions rest = opt;
-  rest.coder = codes[0].best.kept.coder;
+  rest.coder = codes[0].best.kept.coder == Coder::axial ? CoderChoice::axial : CoderChoice::radial;
   rest.threads = 1;
   const ContextSet contexts = codes[0].best.kept.contexts;
   std::vector<size_t> others;

@@ -274,6 +274,10 @@ class StreamWriter {
 // weighs more, still write every candidate in full.
 constexpr size_t kSettleContextsAbove = 65536;  // unique points
 
+bool allows(CoderChoice choice, Coder c) {
+  return choice == CoderChoice::automatic || (choice == CoderChoice::axial) == (c == Coder::axial);
+}
+
 size_t extrapolated_bytes(size_t at_half, size_t at_prefix, size_t half, size_t prefix, size_t n) {
   const double slope = double(at_prefix - at_half) / double(prefix - half);
   return at_prefix + size_t(slope * double(n - prefix));
@@ -286,8 +290,7 @@ std::vector<Candidate> write_candidates(const UniquePoints& u, const Plan& plan,
   std::vector<Candidate> all;
   for (Coder c : {Coder::axial, Coder::radial})
     for (ContextSet cs : {ContextSet::simple, ContextSet::rich})
-      if ((opt.coder == Coder::automatic || opt.coder == c) && (!only || *only == cs))
-        all.push_back({c, cs, {}, {}, 0});
+      if (allows(opt.coder, c) && (!only || *only == cs)) all.push_back({c, cs, {}, {}, 0});
   const size_t n = u.points.size();
   std::vector<std::unique_ptr<StreamWriter>> writers(all.size());
   std::vector<size_t> kept;

@@ -117,7 +117,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   ptz::EncodeOptions o;
   o.bits = ptz::kMinBits + data[0] % (ptz::kMaxBits - ptz::kMinBits + 1);
   const uint8_t b = data[1];
-  o.coder = b % 3 == 0 ? ptz::Coder::axial : b % 3 == 1 ? ptz::Coder::radial : ptz::Coder::automatic;
+  o.coder = b % 3 == 0 ? ptz::CoderChoice::axial : b % 3 == 1 ? ptz::CoderChoice::radial : ptz::CoderChoice::automatic;
   o.effort = (b >> 2) & 1 ? 2 : 1;
   o.threads = (b >> 3) & 1 ? 2 : 1;
   if ((b >> 4) & 1) o.chunk_points = 1 + (b >> 5) * 40;              // 1 to 281 points per chunk
@@ -143,7 +143,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const ptz::Header& h = one.header;
   if (h.points != count || st.points != count || h.unique_points != st.unique_points) fail();
   if (h.chunks != st.chunks || h.file_bytes != file.size() || st.total_bytes != file.size()) fail();
-  if (o.coder != ptz::Coder::automatic && h.coder != o.coder) fail();
+  if (o.coder != ptz::CoderChoice::automatic && (h.coder == ptz::Coder::axial) != (o.coder == ptz::CoderChoice::axial))
+    fail();
   if (decoded_grid(one) != expected_grid(p, h)) fail();
   return 0;
 }

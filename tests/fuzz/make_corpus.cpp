@@ -189,7 +189,7 @@ struct Writer {
   size_t encode(const std::string& name, const Points& p, ptz::Coder coder, int bits, bool keep = true) {
     ptz::EncodeOptions o;
     o.bits = bits;
-    o.coder = coder;
+    o.coder = coder == ptz::Coder::axial ? ptz::CoderChoice::axial : ptz::CoderChoice::radial;
     std::vector<uint8_t> f;
     ptz::Status s = ptz::encode(p.data(), p.size() / 3, o, f);
     if (!s.ok()) {

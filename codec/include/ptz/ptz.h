@@ -71,9 +71,15 @@ struct Status {
   }
 };
 
-// Which correction coder a stream uses (section 3.1 of the paper).
-enum class Coder : uint8_t { axial = 0, radial = 1, automatic = 255 };
-const char* coder_name(Coder c);
+// Which correction coder a file's geometry streams use (section 3.1 of the paper),
+// as its header stores it.
+enum class Coder : uint8_t { axial = 0, radial = 1 };
+const char* coder_name(Coder c);  // "axial", "radial"
+
+// Which coder the encoder writes: `automatic` encodes with both and keeps the
+// smaller file.
+enum class CoderChoice : uint8_t { automatic = 0, axial = 1, radial = 2 };
+const char* coder_choice_name(CoderChoice c);  // "auto", "axial", "radial"
 
 // Which context models the correction coders use (FORMAT.md): `simple` conditions
 // on predictor and axis only and learns fastest, which suits small and irregular
@@ -85,8 +91,8 @@ constexpr int kMinBits = 4;
 constexpr int kMaxBits = 21;
 
 struct EncodeOptions {
-  int bits = 12;                   // bits per coordinate, kMinBits..kMaxBits
-  Coder coder = Coder::automatic;  // automatic: encode both, keep the smaller
+  int bits = 12;  // bits per coordinate, kMinBits..kMaxBits
+  CoderChoice coder = CoderChoice::automatic;
   // Refuse, before allocating, clouds whose encoding would need more than this
   // many bytes (0: no limit).  The estimate is 320 bytes a point (420 at effort 2),
   // and 8 x 2^bits bytes more for a cloud of more than chunk_points points (the
