@@ -24,10 +24,8 @@ endif()
 # -fno-math-errno changes no value (sqrt is correctly rounded either way); it only
 # says that std::sqrt need not set errno, so GCC emits sqrtsd instead of calling
 # libm's sqrt (through the PLT, once or twice a point) from the decoder's walk.
-# igea: 4.2% of the decode's perf samples were inside libm's sqrt; with the flag,
-# 1.7% fewer instructions (callgrind) and about 1% less time, within this machine's
-# noise; encodings and decodings byte-identical.  WebAssembly's f64.sqrt never set
-# errno anyway.
+# Files and decoded points are byte-identical with or without it.  WebAssembly's
+# f64.sqrt never sets errno anyway.
 set(PTZ_DETERMINISTIC_FLAGS -ffp-contract=off -fno-fast-math -fno-math-errno)
 
 if(PTZ_SANITIZE)

@@ -71,8 +71,8 @@ void decode_one(const DecodeArgs& a, Job& job) {
     // by up to that rounding error e, and a point's grid index then moves by up to
     // about 4e / step (e of its own, e of the origin, and the step's error times
     // up to 2^bits - 1 steps): e <= step / 16 keeps that under half a step, so a
-    // re-encoded file decodes to the same grid points.  (A quarter step, the rule
-    // before, let such points move by one step where the grid is near float
+    // re-encoded file decodes to the same grid points.  (A quarter step is not
+    // enough: such points can move by one step where the grid is near float
     // precision, e.g. a 1 m object at 1 km at 12 bits.)
     const double tolerance = cloud.header.step / 16;
     io::write_ply_to_memory(xyz.data(), cloud.size(), tolerance, ply);

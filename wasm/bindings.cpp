@@ -195,9 +195,8 @@ val readHeader(const std::string& bytes) {
 // if a stream failed).  Browsers first run WebAssembly through a baseline compiler
 // and switch a function to optimised code only on a later call once it has run a
 // while; a worker that calls this at start-up, while its first file downloads,
-// decodes that file with optimised code (igea in Node: 41 ms against 69; the rest
-// of the gap to a steady 25 ms is fresh memory pages; bench/first_decode.mjs).  The
-// repeat counts are the smallest measured to have that effect.  It decodes into
+// decodes that file with optimised code (bench/first_decode.mjs measures it).  The
+// repeat counts are the smallest found to have that effect.  It decodes into
 // buffers of its own and leaves those of decode() as they were.
 double warm_up() {
   double points = 0;

@@ -77,10 +77,9 @@ void build(uint32_t r) {
 
 // The encoder's directory of shell r: the place in the table of each column's first
 // vector, columns in (x, y) order, and the shell's size after the last.  (2r + 1)^2
-// + 1 counts, 1.5 MB for all 65 shells against 3.3 MB for the table, built about
-// five times faster (igea had built the whole table on a helper thread while the
-// forest grew; fandisk, at 6,475 points, on the writers' way, which took 30 M
-// instructions of its 174 M).
+// + 1 counts: under half the table's memory for all 65 shells, and several times
+// quicker to build, so the encoder never builds the table itself (on a small cloud
+// that took a large share of the whole encoding).
 std::array<std::vector<uint32_t>, kRadialMaxShell + 1> g_directory;
 std::array<std::once_flag, kRadialMaxShell + 1> g_directory_built;
 

@@ -61,7 +61,6 @@ void symmetric_rows(const std::vector<Vec3i>& pts, NearestNeighbours&& nn, EdgeG
   // threads put them there (each takes a run of points, and claims a mirrored edge's
   // slot with an atomic cursor): the rows are sorted by (length, index) after, a
   // strict order, so the graph does not depend on that order nor on the threads.
-  // (The counting and the filling ran on one thread: igea 8 ms.)
   std::vector<uint8_t> mirror(n * k, 0);
   std::vector<std::atomic<uint32_t>> in(n);  // edges mirrored into each point (zero-initialised), then cursors
   parallel_runs(n, threads, 65536, [&](size_t first, size_t last) {
@@ -134,10 +133,9 @@ void sort_rows(const std::vector<Vec3i>& pts, EdgeGraph& g, std::vector<uint32_t
 // over the sets).  A part whose sets the prefix joined into one has L = t; any
 // other, the longest edge that joined it.  `limit` gives each point's t (that of
 // its part); `longest`, indexed by representative, receives each set's L.  Returns
-// the number of sets.  This replaced Boruvka's rounds over the same rows, which
-// computed each length from the points: on igea 7 ms against 20, the prefix
-// joining all 134,345 points, and on the Kinect frame 13 against 28-40 ms
-// (interleaved runs).
+// the number of sets.  On a dense scan the prefix alone joins every point, so this
+// reads each row once, where Boruvka's rounds read them all each round and computed
+// each length from the points.
 template <class Limit>
 size_t bottlenecks(const std::vector<Vec3i>& pts, const EdgeGraph& g, const std::vector<uint32_t>& length, Limit limit,
                    DisjointSets& sets, std::vector<int64_t>& longest) {
@@ -253,8 +251,8 @@ void keep_edges_within_bounds(const std::vector<Vec3i>& pts, const std::vector<u
       g.adjacency[out++] = g.adjacency[i];
   }
   g.offsets[n] = out;
-  // Not shrunk to fit: the dropped edges are a few percent (igea 2%), and copying the
-  // rest to give them back touched 5 MB of fresh memory to free 90 KB.
+  // Not shrunk to fit: the dropped edges are a few percent, and copying the rest to
+  // give them back would touch far more fresh memory than it frees.
   g.adjacency.resize(out);
 }
 

@@ -20,13 +20,11 @@
 namespace ptz {
 
 // Effort 1's graph: each point's 6 nearest, the mean valence of a triangulated
-// surface.  Measured on the shared and demo models (2026-12-17), the fewer the
-// neighbours, the more the tree keeps to the nearest points, whose corrections are
-// small: 6 against 8 made igea 1.2% and the Kinect frame 1.6% smaller, changed no
-// model by more than 0.25% for the worse (the building), and made the graph and the
-// forest about 10% faster.  Fewer still (4, 5) gain more on dense scans but lose up to
-// 5% on a CAD model (fandisk), and split sparse scans into more parts: effort 2 tries
-// them, and 8, beside it (kGraphNeighbours).  16 neighbours had lost to 8 on every scan.
+// surface.  The fewer the neighbours, the more the tree keeps to the nearest
+// points, whose corrections are small, and the quicker the graph and the forest;
+// 6 is the fewest that loses on no model by more than a trace.  Fewer still (4, 5)
+// gain more on dense scans but lose on CAD models and split sparse scans into more
+// parts, so effort 2 tries them, and 8, beside it (kGraphNeighbours).
 constexpr int kNeighbours = kGraphNeighbours[0];
 
 struct EdgeGraph {

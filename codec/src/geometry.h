@@ -13,9 +13,7 @@
 //    calls were most of a V8 profile.
 //  - PTZ_INLINE, forced in native builds only: the rest of an Exp-Golomb value
 //    (length 2 or more) and the walk's own pieces.  Forced in WebAssembly too, they
-//    made one function so large that V8 ran it 25% slower.
-// Together with the walk's layout (decoder.cpp), igea decodes in about 25% less time
-// natively (GCC) and 26-29% less in Node than before (interleaved A/B timings).
+//    made one function so large that V8 ran it slower.
 #define PTZ_ALWAYS_INLINE inline __attribute__((always_inline))
 #ifdef __EMSCRIPTEN__
 #define PTZ_INLINE inline

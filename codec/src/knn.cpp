@@ -144,7 +144,7 @@ void bucket(const std::vector<Vec3i>& pts, const std::vector<uint32_t>& rank, in
 // The occupied cells of side 2^shift, counted as runs of consecutive points in one
 // cell: exactly for points in Morton order (the encoder's), whose cells are runs,
 // and more otherwise (which only makes bucket_points choose larger cells).  One
-// pass, where sorting the points into cells to count them took 7 ms on igea.
+// pass, far cheaper than sorting the points into cells to count them.
 size_t cell_runs(const std::vector<Vec3i>& pts, int shift) {
   size_t runs = 0;
   Vec3i prev{-1, -1, -1};  // no cell: coordinates are >= 0
@@ -196,10 +196,10 @@ void bucket_points(const std::vector<Vec3i>& pts, const std::vector<uint32_t>& r
 // The k nearest others of each point from the 3x3x3 block of cells around it (or
 // a wider block where that may miss one), by exact integer distance, equal
 // distances in cell order (cells in key order, each cell's points in rank order):
-// a point's neighbour set is the same whichever thread finds it.  (Ties used to go
-// to the k-d tree, whose order only the tree knows: on grid data neighbours often tie, and building the tree for them
-// cost a third as much as the whole cell search on igea.)  Points whose nearest may lie beyond the widest block ask
-// KdSearch, built only then.
+// a point's neighbour set is the same whichever thread finds it.  Ties are settled
+// here, not by the k-d tree, whose order only the tree knows: on grid data
+// neighbours often tie, and building the tree for them is costly.  Points whose
+// nearest may lie beyond the widest block ask KdSearch, built only then.
 class CellSearch {
  public:
   CellSearch(const std::vector<Vec3i>& pts, const std::vector<uint32_t>& rank, int k, NearestNeighbours& nn)
@@ -411,8 +411,8 @@ class CellSearch {
   // The cells of the 5x5x5 block around point s that are not in its 3x3x3 block,
   // found by binary search: for the few points whose k + 1 nearest are not all in
   // the 3x3x3 block, which then only add these cells' points to the list they have
-  // (the whole 5x5x5 block scanned afresh cost a third of the search on the Kinect
-  // frame, where 14% of the points need it).  The block never wraps round a key's
+  // (scanning the whole 5x5x5 block afresh is costly on a depth image, where many
+  // points need it).  The block never wraps round a key's
   // field: every cell coordinate is offset by kReach = 2, and each field has room
   // for two cells beyond the last.
   void gather_shell(uint32_t s, Shell& out) const {

@@ -50,7 +50,7 @@ PTZ_ALWAYS_INLINE bool at_least_30_degrees(Vec3i a, Vec3i b) {
 // The result is normalised; a degenerate result falls back to a fixed perpendicular of d_v.
 //
 // Inline: it runs once per point in the decoder's walk, where a call made the
-// compiler save and restore the walk's live state around it (callgrind, igea).
+// compiler save and restore the walk's live state around it.
 PTZ_ALWAYS_INLINE Vec3d propagate_normal(const Vec3d& n, Vec3i dp, Vec3i d) {
   using namespace normal_detail;
   if (is_zero(d)) return n;

@@ -11,7 +11,7 @@ namespace ptz {
 // Sorts keys below 2^key_bits ascending, 11 bits a pass (2,048 counters, which stay
 // in the first-level cache): a 12-bit grid's 36-bit keys take 4 passes.  Stable, so
 // equal keys keep their order; `payload`, when given, is permuted with the keys.
-// On igea's 134k points it takes about a quarter of std::sort's time.
+// Much quicker than std::sort on the keys of a scan.
 inline void radix_sort(std::vector<uint64_t>& keys, int key_bits, std::vector<uint32_t>* payload = nullptr) {
   constexpr int kDigit = 11;
   constexpr uint64_t kMask = (uint64_t(1) << kDigit) - 1;

@@ -274,9 +274,9 @@ inline float UIntModel::cost(uint32_t v) const {
   return bits + float(rest - top);
 }
 
-// Lengths 0 and 1 (most components of a dense scan's corrections: 77% on igea)
-// are decoded inline wherever a value is; longer ones in a function of their own.
-// In WebAssembly, inlining all of it made V8 decode 25% slower (one large walk).
+// Lengths 0 and 1 (most components of a dense scan's corrections) are decoded
+// inline wherever a value is; longer ones in a function of their own: in
+// WebAssembly, inlining all of it made V8 decode slower (one large walk).
 PTZ_ALWAYS_INLINE uint32_t UIntModel::decode(RangeDecoder& rc) {
   if (!rc.decode_bit(length_[0])) return 0;
   if (!rc.decode_bit(length_[1])) return 1;

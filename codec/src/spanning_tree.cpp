@@ -100,12 +100,11 @@ class CandidateHeap {
 // what the axial coder spends before its models learn; a lateral prediction counts
 // kRateLateralBits more and a base one kRateBaseBits more, for their rarer symbols.
 // The cheapest is multiplied by |d_v|^2, so that short steps are preferred: without
-// that factor trees came out 11% larger, with |d_v| 1% larger on average.  On the
-// shared and demo models it wins on the Kinect frame (4.1% smaller than the best of
-// the other costs), the building (1.0%) and the LiDAR terrain (0.2%), and loses
-// elsewhere (up to 8% on fandisk): effort 2 tries it beside the others.  Its
-// constants were chosen by a search on those same models (the power of |d_v| from 0
-// to 3, penalties of 1 to 8 bits, a zero component at 0.3 to 1.5 bits).
+// that factor the trees' files came out larger.  It wins on depth images, rough
+// scans and terrain, and loses on smooth meshes and CAD models: effort 2 tries it
+// beside the others.  Its constants were chosen by a search on the shared and demo
+// models (the power of |d_v| from 0 to 3, penalties of 1 to 8 bits, a zero
+// component at 0.3 to 1.5 bits).
 constexpr double kRateLateralBits = 2.0, kRateBaseBits = 2.5;
 
 class EdgeCost {
@@ -240,7 +239,7 @@ class TreeBuilder {
     for (size_t j = 0; j < offered; ++j)
       if (offer_[j] != best) heap_.push(queue_key(best_[offer_[j]], rank_[offer_[j]], offer_[j]));
     // Most entries go stale before they come up (a vertex offered again more
-    // cheaply, or taken by the run rule: 99% of them on igea), and popping each
+    // cheaply, or taken by the run rule: nearly all of them on a scan), and popping each
     // one costs a sift.  Each vertex of the frontier has at most one live entry, so
     // a queue over twice the frontier is mostly stale: drop those in one pass.  The
     // live entries, and so the order they come out in, are unchanged.

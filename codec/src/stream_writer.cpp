@@ -61,11 +61,9 @@ void encode_root(RangeEncoder& rc, Vec3i p, int bits) {
 // one depth-first walk, where each vertex's children get the predictor that the
 // adaptive models, as they are at that moment, would code in the fewest bits: the
 // correction plus the child's symbol and the list's end, priced as if it were
-// the only child.  (This replaced a fixed estimate, 3 log2 |c| bits plus half a
-// bit for a symbol other than F: 0.01-0.08 bpp smaller on the scanned meshes,
-// 1.3 on the Kinect frame and 2.0 on the LiDAR terrain, whose many lateral and
-// base predictions the models price far better.)  The decoder is unaffected: it
-// reads whatever was chosen.
+// the only child.  The models price corrections far better than a fixed estimate
+// of their length could, above all the many lateral and base predictions of depth
+// images and terrain.  The decoder is unaffected: it reads whatever was chosen.
 constexpr size_t kMaxListPriced = 16;  // longer lists (rare) keep their per-child choice beyond this
 
 // One candidate's three streams, written in a single depth-first walk.
@@ -233,8 +231,8 @@ class StreamWriter {
 
   // The list in canonical order B, L, R, F (stable), then T.
   void write_list(uint8_t own) {
-    // A stable insertion sort: lists are short, and std::stable_sort takes and frees
-    // a buffer for each (5% of the encoder's instructions on igea went to that).
+    // A stable insertion sort: lists are short, and std::stable_sort would take and
+    // free a buffer for each, a noticeable share of the encoder's work.
     for (size_t i = 1; i < kids_.size(); ++i) {
       const uint32_t w = kids_[i];
       size_t j = i;
@@ -315,7 +313,7 @@ std::vector<Candidate> write_candidates(const UniquePoints& u, const Plan& plan,
   }
   // Writers are made here, on the calling thread, so that their large arrays come
   // from its heap: freed on a helper thread's heap they would not be reused, and the
-  // peak would grow (measured: 34 bytes per point on the Kinect frame).
+  // peak would grow.
   for (size_t i : kept)
     if (!writers[i]) writers[i] = std::make_unique<StreamWriter>(u, plan, bits, all[i]);
   parallel_for_each(kept, opt.threads, [&](size_t i) { writers[i]->finish(); });

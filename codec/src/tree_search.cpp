@@ -57,9 +57,8 @@ class TreeSearch {
 
   // Effort 1: the paper's tree on the graph of kGraphNeighbours[0].  Effort 2: the
   // paper's tree on every graph size picks the graph, then every other cost is tried
-  // on that graph.  Measured on the shared and demo models (2026-12-17), this finds
-  // the smallest of all 20 combinations on 14 of 16, and is 0.17% and 0.26% larger
-  // on the other two (bunny, the building), in 8 trees instead of 20.
+  // on that graph: 8 trees instead of all 20 combinations, which on the shared and
+  // demo models nearly always finds the smallest of the 20, and is never far from it.
   void run() {
     if (opt_.effort < 2) {
       Graph g = build(0);

@@ -3,17 +3,19 @@
 // This is the one public header of the codec library.  The library does no file
 // I/O, starts threads only where asked to (EncodeOptions::threads,
 // DecodeLimits::threads; a value below 1 means 1) and throws no exceptions across
-// this API: every call returns a Status (memory running out, or a thread that
-// cannot start, included: the work then goes on one thread), and a failed call
-// leaves its outputs empty: the file or cloud cleared, the header and the stats
-// reset.  The same sources build natively and with Emscripten (built without
-// exceptions there, so an allocation that fails aborts instead).
+// this API: every call that can fail returns a Status with a StatusCode (memory
+// running out included; a thread that cannot start is no failure: the work then
+// goes on one thread), and a failed call leaves its outputs empty: the file or
+// cloud cleared, the header, the stats and the profile reset.  The same sources
+// build natively and with Emscripten (built without exceptions there, so an
+// allocation that fails aborts instead).
 //
 // Contract on untrusted input: decode(), decode_chunks() and read_header() accept
 // any bytes (`data` may be null only with a size of 0).  They never read outside
 // [data, data + size), never allocate more than the limits allow (DecodeLimits says
 // what is counted), and stop with an error on a wrong checksum, a truncated stream
-// or a stream that describes impossible points.
+// or a stream that describes impossible points: its code is corrupt, unsupported
+// or limit_exceeded, whatever the bytes.
 //
 // Point order is not preserved: decoded points come out in spanning-tree order.
 // The multiset of quantised points is preserved exactly, duplicates included.
@@ -194,8 +196,8 @@ struct DecodeLimits {
   // point (24 where the file's size does not make its point count plausible, e.g.
   // very many duplicates, as the output then grows while decoding), and 3 bytes a
   // vertex for the child symbols.  Checked as the walk deepens: its stack, 64 bytes
-  // a level of the tree, and twice that while it grows; real trees need a level for
-  // 1-35% of their vertices, a single path one for each.  Not counted: about 150 KB
+  // a level of the tree, and twice that while it grows; a scan's tree needs far
+  // fewer levels than vertices, a single path one for each.  Not counted: about 150 KB
   // of coder state per chunk being decoded, and the radial coder's tables of grid
   // vectors, built once per process as files need them (at most about 3.6 MB) and
   // kept for later decodes.
@@ -219,6 +221,8 @@ struct DecodeStats {
   std::array<uint64_t, 4> predictors{};  // B, L, R, F counts
 };
 
+// The header of a file whose container (magic, version, checksum, chunk table,
+// sizes) is valid; the streams are not decoded.
 Status read_header(const uint8_t* data, size_t size, Header& out);
 // Decodes a whole file into `out`, reusing the capacity of out.q; on failure `out`
 // is left empty.
@@ -233,12 +237,13 @@ Status decode(const uint8_t* data, size_t size, Cloud& out, const DecodeLimits& 
 // header, `out.q` the points of those chunks in the order decode() gives them, so
 // the ranges of a partition of the chunks, concatenated in order, are decode()'s
 // output.  The limits apply to those chunks' points.  A range outside the file's
-// chunks (or count 0) is an error.
+// chunks (or count 0) is an invalid_argument error.
 Status decode_chunks(const uint8_t* data, size_t size, uint32_t first, uint32_t count, Cloud& out,
                      const DecodeLimits& limits = {}, DecodeStats* stats = nullptr);
 
-// World coordinates.  `relative` gives positions relative to header.origin, which
-// keeps float32 precise for georeferenced scans; otherwise absolute.
+// World coordinates, 3 x cloud.size() values into `xyz_out`.  `relative` gives
+// positions relative to header.origin, which keeps float32 precise for
+// georeferenced scans; otherwise absolute.
 void dequantize(const Cloud& cloud, float* xyz_out, bool relative);
 void dequantize(const Cloud& cloud, double* xyz_out);
 
