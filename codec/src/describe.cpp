@@ -1,16 +1,35 @@
 // The names of the public header's values, for messages and machine-readable
 // output, and the version as text.
-#include <string>
-
 #include "ptz/ptz.h"
 
 namespace ptz {
+namespace {
 
-const char* version() {
-  static const std::string text =
-      std::to_string(kVersionMajor) + "." + std::to_string(kVersionMinor) + "." + std::to_string(kVersionPatch);
-  return text.c_str();
+// "major.minor.patch", written at compile time (no formatting code in the
+// WebAssembly module).
+struct VersionText {
+  char text[24] = {};
+};
+constexpr VersionText version_text() {
+  VersionText v;
+  int at = 0;
+  for (int part : {kVersionMajor, kVersionMinor, kVersionPatch}) {
+    if (at) v.text[at++] = '.';
+    char digits[8] = {};
+    int n = 0;
+    do {
+      digits[n++] = char('0' + part % 10);
+      part /= 10;
+    } while (part);
+    while (n) v.text[at++] = digits[--n];
+  }
+  return v;
 }
+constexpr VersionText kVersionText = version_text();
+
+}  // namespace
+
+const char* version() { return kVersionText.text; }
 
 const char* status_code_name(StatusCode code) {
   switch (code) {

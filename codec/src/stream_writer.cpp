@@ -281,35 +281,53 @@ size_t extrapolated_bytes(size_t at_half, size_t at_prefix, size_t half, size_t 
   return at_prefix + size_t(slope * double(n - prefix));
 }
 
+// The candidates the options allow, each coder's context sets side by side.
+std::vector<Candidate> allowed_candidates(CoderChoice choice, const ContextSet* only) {
+  std::vector<Candidate> all;
+  for (Coder c : {Coder::axial, Coder::radial})
+    for (ContextSet cs : {ContextSet::simple, ContextSet::rich})
+      if (allows(choice, c) && (!only || *only == cs)) all.push_back({c, cs, {}, {}, 0});
+  return all;
+}
+
+using Writers = std::vector<std::unique_ptr<StreamWriter>>;
+
+// Of each coder's pair of candidates, all[first] and all[first + 1], the one whose
+// size extrapolated from the prefix is smaller (see kSettleContextsAbove): its
+// writer is left part-way in `writers`, the other's freed.  Returns the indices
+// kept.
+std::vector<size_t> settle_contexts(const UniquePoints& u, const Plan& plan, int bits, int threads,
+                                    std::vector<Candidate>& all, Writers& writers) {
+  const size_t n = u.points.size(), half = n / 16, prefix = n / 8;
+  std::vector<size_t> kept;
+  // One coder's pair at a time, so that at most three writers are alive.
+  for (size_t first = 0; first < all.size(); first += 2) {
+    std::vector<size_t> estimate(all.size());
+    for (size_t i : {first, first + 1}) writers[i] = std::make_unique<StreamWriter>(u, plan, bits, all[i]);
+    parallel_for_each({first, first + 1}, threads, [&](size_t i) {
+      writers[i]->write_until(half);
+      const size_t at_half = writers[i]->bytes_so_far();
+      writers[i]->write_until(prefix);
+      estimate[i] = extrapolated_bytes(at_half, writers[i]->bytes_so_far(), half, prefix, n);
+    });
+    const size_t keep = estimate[first + 1] < estimate[first] ? first + 1 : first;
+    writers[keep == first ? first + 1 : first].reset();
+    kept.push_back(keep);
+  }
+  return kept;
+}
+
 }  // namespace
 
 std::vector<Candidate> write_candidates(const UniquePoints& u, const Plan& plan, const EncodeOptions& opt, int bits,
                                         const ContextSet* only) {
-  std::vector<Candidate> all;
-  for (Coder c : {Coder::axial, Coder::radial})
-    for (ContextSet cs : {ContextSet::simple, ContextSet::rich})
-      if (allows(opt.coder, c) && (!only || *only == cs)) all.push_back({c, cs, {}, {}, 0});
-  const size_t n = u.points.size();
-  std::vector<std::unique_ptr<StreamWriter>> writers(all.size());
+  std::vector<Candidate> all = allowed_candidates(opt.coder, only);
+  Writers writers(all.size());
   std::vector<size_t> kept;
-  if (n <= kSettleContextsAbove || only) {
+  if (u.points.size() <= kSettleContextsAbove || only) {
     for (size_t i = 0; i < all.size(); ++i) kept.push_back(i);
   } else {
-    const size_t half = n / 16, prefix = n / 8;
-    // One coder's pair at a time, so that at most three writers are alive.
-    for (size_t first = 0; first < all.size(); first += 2) {
-      std::vector<size_t> estimate(all.size());
-      for (size_t i : {first, first + 1}) writers[i] = std::make_unique<StreamWriter>(u, plan, bits, all[i]);
-      parallel_for_each({first, first + 1}, opt.threads, [&](size_t i) {
-        writers[i]->write_until(half);
-        const size_t at_half = writers[i]->bytes_so_far();
-        writers[i]->write_until(prefix);
-        estimate[i] = extrapolated_bytes(at_half, writers[i]->bytes_so_far(), half, prefix, n);
-      });
-      const size_t keep = estimate[first + 1] < estimate[first] ? first + 1 : first;
-      writers[keep == first ? first + 1 : first].reset();
-      kept.push_back(keep);
-    }
+    kept = settle_contexts(u, plan, bits, opt.threads, all, writers);
   }
   // Writers are made here, on the calling thread, so that their large arrays come
   // from its heap: freed on a helper thread's heap they would not be reused, and the
