@@ -55,13 +55,13 @@ enum class StatusCode : uint8_t {
   limit_exceeded,
   // An allocation failed inside the limits (natively; WebAssembly builds abort).
   out_of_memory,
-  // A failure the library did not expect (a bug; the message says where).
+  // A failure the library did not expect (a bug; the message says what failed).
   internal,
 };
 // The code's name as written above ("ok", "invalid_argument", ...).
 const char* status_code_name(StatusCode code);
 
-// Result of every call: ok(), or a code and a one-line human-readable message.
+// Result of every call that can fail: ok(), or a code and a one-line message.
 struct Status {
   StatusCode code = StatusCode::ok;
   std::string message;  // empty when the call succeeded
