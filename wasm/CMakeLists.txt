@@ -40,7 +40,6 @@ add_executable(ptz_wasm bindings.cpp)
 target_link_libraries(ptz_wasm PRIVATE ptz_decode)
 target_include_directories(ptz_wasm PRIVATE ${PTZ_WARMUP_DIR})
 target_compile_options(ptz_wasm PRIVATE ${PTZ_WASM_EXCEPTION_FLAGS} ${PTZ_WARNINGS})
-target_compile_definitions(ptz_wasm PRIVATE PTZ_WASM_VERSION="${PROJECT_VERSION}")
 target_link_options(ptz_wasm PRIVATE
   -O3
   --bind
