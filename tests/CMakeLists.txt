@@ -12,6 +12,7 @@ set(PTZ_TEST_SOURCES
   ${CMAKE_CURRENT_SOURCE_DIR}/test_api_limits.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/test_chunks.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/test_cli.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/test_container.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/test_corrections.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/test_edge_graph.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/test_hostile.cpp

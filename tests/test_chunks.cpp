@@ -6,7 +6,7 @@
 
 #include <algorithm>
 
-#include "checksum.h"
+#include "container.h"
 #include "test_util.h"
 
 using namespace ptz_test;
@@ -90,8 +90,7 @@ TEST_CASE("chunks: decoding on threads gives the same points in the same order",
   std::vector<uint8_t> bad = e.file;
   const size_t parts_at = 64 + 40 * 3 + 16;  // chunk 3's tree count (FORMAT.md 1.2)
   bad[parts_at] = uint8_t(bad[parts_at] + 1);
-  const uint32_t crc = ptz::crc32(bad.data(), bad.size() - 4);
-  for (int b = 0; b < 4; ++b) bad[bad.size() - 4 + b] = uint8_t(crc >> (8 * b));
+  ptz::seal_checksums(bad.data(), bad.size());
   for (int threads : {1, 4}) {
     ptz::Cloud c;
     ptz::DecodeLimits limits;

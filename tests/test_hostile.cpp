@@ -11,6 +11,7 @@
 #include <random>
 
 #include "checksum.h"
+#include "container.h"
 #include "test_util.h"
 
 using namespace ptz_test;
@@ -19,11 +20,8 @@ namespace {
 std::vector<uint8_t> sample_file(ptz::Coder coder) {
   return encode_or_fail(concat(concat(wavy_grid(30, 30), random_noise(100)), plane_grid(5, 5)), coder);
 }
-// Re-seals a modified file with a valid checksum, so the damage reaches the streams.
-void reseal(std::vector<uint8_t>& f) {
-  uint32_t c = ptz::crc32(f.data(), f.size() - 4);
-  for (int i = 0; i < 4; ++i) f[f.size() - 4 + i] = uint8_t(c >> (8 * i));
-}
+// Re-seals a modified file with valid checksums, so the damage reaches the streams.
+void reseal(std::vector<uint8_t>& f) { ptz::seal_checksums(f.data(), f.size()); }
 }  // namespace
 
 TEST_CASE("decoder: empty input is an error", "[hostile]") {
@@ -195,10 +193,10 @@ TEST_CASE("decoder: impossible header fields are rejected", "[hostile]") {
     ptz::StatusCode code;
   };
   constexpr ptz::StatusCode corrupt = ptz::StatusCode::corrupt, unsupported = ptz::StatusCode::unsupported;
-  const Edit edits[] = {{4, 2, "version", unsupported},     {16, 3, "bits below 4", corrupt},
-                        {16, 30, "bits above 21", corrupt}, {17, 7, "coder", corrupt},
-                        {18, 1, "attributes", unsupported}, {20, 0, "chunk count", corrupt},
-                        {15, 0x40, "points", corrupt},      {71, 0x7f, "chunk points", corrupt}};
+  const Edit edits[] = {
+      {4, 2, "version", unsupported}, {16, 3, "bits below 4", corrupt},           {16, 30, "bits above 21", corrupt},
+      {17, 7, "coder", corrupt},      {18, 9, "more than 8 attributes", corrupt}, {20, 0, "chunk count", corrupt},
+      {15, 0x40, "points", corrupt},  {71, 0x7f, "chunk points", corrupt}};
   for (const Edit& e : edits) {
     std::vector<uint8_t> g = f;
     g[e.offset] = e.value;

@@ -8,7 +8,7 @@
 #include <string>
 
 #include "../native/commands.h"
-#include "checksum.h"
+#include "container.h"
 #include "ptz/ptz.h"
 #include "test_util.h"
 
@@ -70,10 +70,10 @@ TEST_CASE("version: the format version written is FORMAT.md's, and any minor ver
   ptz::Header h;
   REQUIRE(ptz::read_header(f.data(), f.size(), h).ok());
   CHECK(h.version == ptz::kFormatMajor);
-  // A later minor version only gives meaning to reserved fields: this decoder reads it.
+  // A later minor version only gives meaning to reserved fields and to values this
+  // decoder rejects: it reads a file that uses neither.
   f[5] = uint8_t(ptz::kFormatMinor + 1);
-  const uint32_t crc = ptz::crc32(f.data(), f.size() - 4);
-  for (int b = 0; b < 4; ++b) f[f.size() - 4 + b] = uint8_t(crc >> (8 * b));
+  ptz::seal_checksums(f.data(), f.size());
   ptz::Cloud c;
   CHECK(ptz::decode(f.data(), f.size(), c).ok());
 }

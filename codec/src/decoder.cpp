@@ -262,7 +262,7 @@ Status decode_chunks_in_parallel(const FileLayout& layout, const std::vector<con
     parallel_for_each(all, threads, [&](size_t i) {
       const ChunkEntry& c = layout.chunks[first + i];
       // As decode() does for the whole file: room for what the chunk's bytes make plausible.
-      parts[i].reserve(size_t(std::min<uint64_t>(c.points, c.stream_bytes() * 64)) * 3);
+      parts[i].reserve(size_t(std::min<uint64_t>(c.points, c.geometry_stream_bytes() * 64)) * 3);
       // Unbounded frames: this path is taken only when every chunk's deepest possible
       // walk fits beside the output twice (decode_chunks), so no limit can be reached.
       status[i] = decode_chunk(c, start[first + i], layout.header, parts[i], size_t(c.points) * 3, UINT64_MAX,
@@ -292,14 +292,11 @@ Status decode_chunks_in_parallel(const FileLayout& layout, const std::vector<con
 // (held apart and then copied) beside the deepest walks they could need, one frame a
 // vertex, so that threads never fail where one thread would not; otherwise one at a
 // time, each walk's frames in what the limit leaves beside the output.
-Status decode_chunks(const FileLayout& layout, const uint8_t* payload, size_t first, size_t n, uint64_t points,
+Status decode_chunks(const FileLayout& layout, const uint8_t* data, size_t first, size_t n, uint64_t points,
                      [[maybe_unused]] uint64_t unique, uint64_t output, const DecodeLimits& limits,
                      std::vector<uint32_t>& q, DecodeStats* stats) {
   std::vector<const uint8_t*> start;  // each chunk's payload
-  for (const ChunkEntry& c : layout.chunks) {
-    start.push_back(payload);
-    payload += c.stream_bytes();
-  }
+  for (uint64_t offset : layout.chunk_offset) start.push_back(data + offset);
 #ifndef __EMSCRIPTEN__
   if (n > 1 && limits.threads > 1 && limits.max_memory / 2 >= output &&
       (limits.max_memory - 2 * output) / sizeof(Frame) >= unique) {
@@ -328,6 +325,18 @@ Status read_header(const uint8_t* data, size_t size, Header& out) {
 
 namespace {
 
+// What this decoder cannot decode yet, refused before any work.
+Status check_supported(const FileLayout& layout, uint32_t first, uint32_t count) {
+  if (!layout.header.attributes.empty())
+    return Status::error(StatusCode::unsupported, "this decoder does not decode attributes (the file has " +
+                                                      std::to_string(layout.header.attributes.size()) + ")");
+  for (uint32_t i = first; i < first + count; ++i)
+    if (layout.chunks[i].coder() != GeometryCoder::tree)
+      return Status::error(StatusCode::unsupported,
+                           "chunk " + std::to_string(i) + " is an occupancy chunk, which this decoder does not decode");
+  return Status::success();
+}
+
 // Chunks [first, first + count) of a file whose container `read_container` has
 // checked, into `out` (see decode()).
 Status decode_range(const uint8_t* data, size_t size, const FileLayout& layout, uint32_t first, uint32_t count,
@@ -337,6 +346,7 @@ Status decode_range(const uint8_t* data, size_t size, const FileLayout& layout, 
     return Status::error(StatusCode::invalid_argument, "chunks " + std::to_string(first) + " to " +
                                                            std::to_string(uint64_t(first) + count) +
                                                            " asked for, but the file holds " + std::to_string(chunks));
+  if (Status s = check_supported(layout, first, count); !s.ok()) return s;
   uint64_t points = 0, unique = 0;
   for (uint32_t i = first; i < first + count; ++i) {
     points += layout.chunks[i].points;
@@ -361,10 +371,7 @@ Status decode_range(const uint8_t* data, size_t size, const FileLayout& layout, 
     return Status::error(StatusCode::limit_exceeded, "decoding would need more memory than the limit");
   const uint64_t output = points * 12 * copies + 3 * unique;
   q.reserve(size_t(plausible) * 3);
-  if (Status s =
-          decode_chunks(layout, data + layout.payload_offset, first, count, points, unique, output, limits, q, stats);
-      !s.ok())
-    return s;
+  if (Status s = decode_chunks(layout, data, first, count, points, unique, output, limits, q, stats); !s.ok()) return s;
   out.header = layout.header;
   out.q = std::move(q);
   return Status::success();

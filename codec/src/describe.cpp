@@ -61,4 +61,22 @@ const char* coder_choice_name(CoderChoice c) {
   return "unknown";
 }
 
+const char* attribute_kind_name(AttributeKind kind) {
+  switch (kind) {
+    case AttributeKind::colour: return "colour";
+    case AttributeKind::intensity: return "intensity";
+  }
+  return "unknown";
+}
+
+int attribute_components(AttributeKind kind) { return kind == AttributeKind::colour ? 3 : 1; }
+
+const char* geometry_coder_name(GeometryCoder c) {
+  switch (c) {
+    case GeometryCoder::tree: return "tree";
+    case GeometryCoder::occupancy: return "occupancy";
+  }
+  return "unknown";
+}
+
 }  // namespace ptz

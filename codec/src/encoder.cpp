@@ -128,7 +128,7 @@ void write_file(const Grid& grid, size_t count, std::vector<ChunkCode>& codes, s
     duplicates = duplicates || c.entry.points > c.entry.unique_points;
     for (auto& stream : c.best.kept.streams) streams.push_back(std::move(stream));
   }
-  write_container(h, duplicates ? kFlagDuplicates : 0, entries, streams, out);
+  write_container(h, duplicates ? kFlagDuplicates : 0, std::move(entries), streams, out);
 }
 
 // File sizes with each coder.  One chunk: whole files of the kept tree, as the
@@ -221,6 +221,13 @@ Status encode(const double* xyz, size_t count, const EncodeOptions& opt, std::ve
     reset(out, stats, profile);
     return Status::error(StatusCode::internal, std::string("encoding failed: ") + e.what());
   }
+}
+
+Status encode(const double* xyz, size_t count, const std::vector<AttributeInput>& attributes, const EncodeOptions& opt,
+              std::vector<uint8_t>& out, EncodeStats* stats, EncodeProfile* profile) {
+  if (attributes.empty()) return encode(xyz, count, opt, out, stats, profile);
+  reset(out, stats, profile);
+  return Status::error(StatusCode::unsupported, "this encoder does not encode attributes");
 }
 
 }  // namespace ptz

@@ -10,7 +10,8 @@
 // A broken invariant is a crash (__builtin_trap), so libFuzzer saves the input.
 //
 // LLVMFuzzerCustomMutator is structure-aware: it mutates the bytes before the
-// CRC-32 and then reseals the file, so most mutants pass the checksum and reach
+// CRC-32 and then reseals the file (the prefix and chunk checksums of version 1.1
+// too: seal_checksums), so most mutants pass the checksums and reach
 // the chunk table and the range decoders.  It also (usually) repairs the two
 // container sums a random mutation almost always breaks (stream sizes against
 // the file length, chunk point counts against the header), so the mutants get
@@ -22,14 +23,15 @@
 #include <random>
 
 #include "checksum.h"
+#include "container.h"
 #include "ptz/ptz.h"
 
 extern "C" size_t LLVMFuzzerMutate(uint8_t* data, size_t size, size_t max_size);
 
 namespace {
 
-constexpr size_t kHeader = 64, kEntry = 40, kCrc = 4;
-constexpr size_t kChunkCountAt = 20, kPointsAt = 8;
+constexpr size_t kHeader = 64, kAttribute = 8, kEntry = 40, kCrc = 4;
+constexpr size_t kChunkCountAt = 20, kPointsAt = 8, kAttributesAt = 18;
 
 uint32_t get32(const uint8_t* p) {
   return uint32_t(p[0]) | uint32_t(p[1]) << 8 | uint32_t(p[2]) << 16 | uint32_t(p[3]) << 24;
@@ -50,20 +52,25 @@ void put64(uint8_t* p, uint64_t v) {
 // added to one stream size, and the header point count is set to the chunk sum.
 void repair_container(uint8_t* body, size_t n, std::minstd_rand& rng) {
   if (n < kHeader) return;
+  const uint64_t attributes = body[kAttributesAt];
   const uint64_t chunks = get32(body + kChunkCountAt);
-  if (chunks == 0 || chunks > 4096 || kHeader + chunks * kEntry > n) return;
-  const uint64_t have = n - kHeader - chunks * kEntry;
+  const uint64_t entry = kEntry + 4 * attributes;
+  const uint64_t tables = kHeader + kAttribute * attributes;
+  if (attributes > 8 || chunks == 0 || chunks > 4096 || tables + chunks * entry > n) return;
+  const uint64_t have = n - tables - chunks * entry;
   uint64_t claimed = 0, points = 0;
+  const size_t streams = 3 + attributes;
   for (uint64_t c = 0; c < chunks; ++c) {
-    const uint8_t* e = body + kHeader + c * kEntry;
-    claimed += uint64_t(get32(e + 24)) + get32(e + 28) + get32(e + 32);
+    const uint8_t* e = body + tables + c * entry;
+    for (size_t k = 0; k < streams; ++k) claimed += get32(e + (k < 3 ? 24 + 4 * k : kEntry + 4 * (k - 3)));
     points += get64(e);
   }
   if (rng() % 8 != 0) put64(body + kPointsAt, points);
   if (claimed == have || rng() % 8 == 0) return;
   // One stream of one chunk absorbs the difference, if it can.
   for (int attempt = 0; attempt < 8; ++attempt) {
-    uint8_t* field = body + kHeader + (rng() % chunks) * kEntry + 24 + 4 * (rng() % 3);
+    const size_t k = rng() % streams;
+    uint8_t* field = body + tables + (rng() % chunks) * entry + (k < 3 ? 24 + 4 * k : kEntry + 4 * (k - 3));
     const int64_t v = int64_t(get32(field)) + int64_t(have) - int64_t(claimed);
     if (v >= 0 && v <= int64_t(UINT32_MAX)) {
       put32(field, uint32_t(v));
@@ -129,8 +136,10 @@ extern "C" size_t LLVMFuzzerCustomMutator(uint8_t* data, size_t size, size_t max
   if (!keep_stale && rng() % 4 != 0) repair_container(data, n, rng);
   if (keep_stale) {
     std::memcpy(data + n, stale, kCrc);
+  } else if (rng() % 8 == 0) {
+    put32(data + n, ptz::crc32(data, n));  // the file's checksum only: version 1.1's others stay stale
   } else {
-    put32(data + n, ptz::crc32(data, n));
+    ptz::seal_checksums(data, n + kCrc);
   }
   return n + kCrc;
 }

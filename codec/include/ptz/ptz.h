@@ -33,7 +33,7 @@ namespace ptz {
 // major version kFormatMajor, whatever its minor version; Header::version is a
 // file's major version.
 constexpr int kVersionMajor = 1, kVersionMinor = 0, kVersionPatch = 0;
-constexpr int kFormatMajor = 1, kFormatMinor = 0;
+constexpr int kFormatMajor = 1, kFormatMinor = 1;
 // The library's version as text: "1.0.0".
 const char* version();
 
@@ -91,6 +91,38 @@ enum class ContextSet : uint8_t { simple = 0, rich = 1 };
 
 constexpr int kMinBits = 4;
 constexpr int kMaxBits = 21;
+
+// Per-point attributes (FORMAT.md 1.5 and section 7).  Every point of a file
+// carries every attribute of the file; copies of one grid point (duplicates) keep
+// their own values.
+enum class AttributeKind : uint8_t { colour = 1, intensity = 2 };
+const char* attribute_kind_name(AttributeKind kind);  // "colour", "intensity"
+int attribute_components(AttributeKind kind);         // 3 (red, green, blue), 1
+constexpr int kMaxAttributeBits = 16;
+constexpr int kMaxAttributes = 8;  // a file's most attributes (one of each kind)
+
+// An attribute as a file describes it (FORMAT.md 1.5).
+struct AttributeInfo {
+  AttributeKind kind = AttributeKind::colour;
+  int components = 3;
+  int bits = 8;            // significant bits of each value, 1..kMaxAttributeBits
+  uint8_t coding = 0;      // how its streams are coded (FORMAT.md section 7)
+  uint16_t parameter = 0;  // the coding's parameter
+  uint8_t space = 0;       // colour: 0 = sRGB
+};
+
+// An attribute's values for the encoder: count x components values, point after
+// point, aligned with the xyz points, each below 2^bits.
+struct AttributeInput {
+  AttributeKind kind = AttributeKind::colour;
+  int bits = 8;  // 1..kMaxAttributeBits
+  const uint16_t* values = nullptr;
+};
+
+// How a chunk's positions are coded (FORMAT.md 1.2): the paper's spanning tree, or
+// the occupancy coder for sparse scans.
+enum class GeometryCoder : uint8_t { tree = 0, occupancy = 1 };
+const char* geometry_coder_name(GeometryCoder c);  // "tree", "occupancy"
 
 struct EncodeOptions {
   int bits = 12;  // bits per coordinate, kMinBits..kMaxBits
@@ -173,11 +205,27 @@ struct EncodeProfile {
 // `profile`, where given, what was written and where the time went.
 Status encode(const double* xyz, size_t count, const EncodeOptions& options, std::vector<uint8_t>& out,
               EncodeStats* stats = nullptr, EncodeProfile* profile = nullptr);
+// The same with per-point attributes, at most one of each kind (none: as above).
+Status encode(const double* xyz, size_t count, const std::vector<AttributeInput>& attributes,
+              const EncodeOptions& options, std::vector<uint8_t>& out, EncodeStats* stats = nullptr,
+              EncodeProfile* profile = nullptr);
+
+// One entry of a file's chunk table (FORMAT.md 1.2), where a caller that spreads
+// chunks over workers, or decodes a download as it arrives, finds their bytes.
+struct ChunkInfo {
+  uint64_t points = 0, unique_points = 0;
+  uint32_t parts = 0;  // trees of a tree chunk; 0 for an occupancy chunk
+  GeometryCoder coder = GeometryCoder::tree;
+  uint64_t offset = 0;          // first byte of the chunk's payload in the file
+  uint64_t bytes = 0;           // its payload: every stream, attributes included
+  uint64_t geometry_bytes = 0;  // of which position and duplicate streams
+};
 
 // The fixed part of a .ptz file (see FORMAT.md).
 struct Header {
-  int version = 0;      // the format's major version: kFormatMajor
-  uint64_t points = 0;  // decoded point count, duplicates included
+  int version = 0;        // the format's major version: kFormatMajor
+  int version_minor = 0;  // the file's minor version
+  uint64_t points = 0;    // decoded point count, duplicates included
   uint64_t unique_points = 0;
   uint64_t parts = 0;
   int bits = 0;
@@ -188,6 +236,9 @@ struct Header {
   float max_L = 0;                 // informational: largest per-part bound L
   uint32_t chunks = 0;             // independently decodable parts of the file
   size_t tree_bytes = 0, geometry_bytes = 0, duplicate_bytes = 0, file_bytes = 0;
+  std::vector<AttributeInfo> attributes;  // in the file's order
+  std::vector<size_t> attribute_bytes;    // each attribute's streams, summed over the chunks
+  std::vector<ChunkInfo> chunk_table;
 };
 
 struct DecodeLimits {
@@ -211,9 +262,17 @@ struct DecodeLimits {
 };
 
 // Quantised grid coordinates, interleaved x,y,z; world = origin + q * step.
+// A decoded attribute: size() x info.components values, point after point, in the
+// order of Cloud::q.
+struct Attribute {
+  AttributeInfo info;
+  std::vector<uint16_t> values;
+};
+
 struct Cloud {
   Header header;
   std::vector<uint32_t> q;
+  std::vector<Attribute> attributes;  // as header.attributes lists them
   size_t size() const { return q.size() / 3; }
 };
 
