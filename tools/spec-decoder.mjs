@@ -1,4 +1,4 @@
-// spec-decoder.mjs: a pure JavaScript decoder for .ptz version 1 files.
+// spec-decoder.mjs: a pure JavaScript decoder for .ptz version 1 files (FORMAT.md 1.1).
 //
 // Written from FORMAT.md alone (no C++ source, header or WASM glue was read), as a
 // clean-room check that the specification is complete: tests/web/spec.test.mjs
@@ -9,13 +9,17 @@
 //   import { decode } from './spec-decoder.mjs';
 //   const { header, grid } = decode(bytes);   // grid: Uint32Array x,y,z per point, decode order
 //
-// Every byte is treated as hostile: any rule of the spec that is broken throws an
-// Error; counts are checked against the file size and against `maxPoints` before
-// anything is allocated; all loops are bounded by counts from the file.
+// Every byte is treated as hostile: any rule of the spec that is broken throws a
+// PtzError (code 'invalid'); counts are checked against the file size and against
+// `maxPoints` before anything is allocated; all loops are bounded by counts from the
+// file.  Occupancy chunks (section 6) and attribute streams (section 7) are not
+// specified yet, so files that use them are refused with code 'unsupported' (§1.4).
 
 const MAGIC = [0x89, 0x50, 0x54, 0x5a];
 const HEADER_BYTES = 64;
-const CHUNK_ENTRY_BYTES = 40;
+const ATTRIBUTE_ENTRY_BYTES = 8;
+const CHUNK_ENTRY_BYTES = 40;       // plus 4 x attribute_count (§1.2)
+const MAX_ATTRIBUTES = 8;
 const MAX_CHUNKS = 2 ** 20;
 /** Default cap on decoded points (12 bytes each in the output grid). */
 export const DEFAULT_MAX_POINTS = 2 ** 25;
@@ -28,9 +32,24 @@ export const DEFAULT_MAX_POINTS = 2 ** 25;
  */
 const MAX_VERTICES_PER_TREE_BYTE = 8192;
 
-function fail(message) {
-  throw new Error(`ptz: ${message}`);
+/** The decoder's only error: `code` is 'invalid' (§1.4 says the file is) or 'unsupported'. */
+export class PtzError extends Error {
+  constructor(message, code) {
+    super(`ptz: ${message}`);
+    this.name = 'PtzError';
+    this.code = code;
+  }
 }
+
+function fail(message) {
+  throw new PtzError(message, 'invalid');
+}
+
+function unsupported(message) {
+  throw new PtzError(message, 'unsupported');
+}
+
+const hex = (u32) => u32.toString(16).padStart(8, '0');
 
 // ---------------------------------------------------------------------------------
 // §1.3 CRC-32 (zlib / PNG)
@@ -45,8 +64,9 @@ const CRC_TABLE = (() => {
   return t;
 })();
 
-export function crc32(bytes, start = 0, end = bytes.length) {
-  let c = 0xffffffff;
+/** CRC-32 of bytes [start, end); `previous` continues the CRC of the bytes before (as zlib's crc32()). */
+export function crc32(bytes, start = 0, end = bytes.length, previous = 0) {
+  let c = (previous ^ 0xffffffff) >>> 0;
   for (let i = start; i < end; i++) c = CRC_TABLE[(c ^ bytes[i]) & 0xff] ^ (c >>> 8);
   return (c ^ 0xffffffff) >>> 0;
 }
@@ -272,98 +292,191 @@ function magClass(m) {
 }
 
 // ---------------------------------------------------------------------------------
-// §1 File header and chunk table
+// §1 File layout: header, attribute table, chunk table, chunk payloads, checksum
 
 function readU64(view, off) {
   const lo = view.getUint32(off, true), hi = view.getUint32(off + 4, true);
-  if (hi >= 0x200000) fail(`64-bit count at byte ${off} is >= 2^53`);
+  if (hi >= 0x200000) fail(`64-bit count at byte ${off} is >= 2^53`);   // a limit of our own (§1.4)
   return hi * 2 ** 32 + lo;
 }
 
 const CODER_NAMES = ['axial', 'radial'];
 const CONTEXT_NAMES = ['simple', 'rich'];
+/** §1.5 the kinds this decoder knows, with their component counts. */
+const ATTRIBUTE_KINDS = new Map([[1, { name: 'colour', components: 3 }], [2, { name: 'intensity', components: 1 }]]);
 
-/** Parses and checks the header, chunk table, sizes and checksum. */
-export function readHeader(bytes, { maxPoints = DEFAULT_MAX_POINTS } = {}) {
-  if (!(bytes instanceof Uint8Array)) fail('decode() takes a Uint8Array');
-  const size = bytes.length;
-  if (size < HEADER_BYTES + CHUNK_ENTRY_BYTES + 4) fail(`file too short: ${size} bytes`);
-  for (let i = 0; i < 4; i++) if (bytes[i] !== MAGIC[i]) fail('bad magic: not a .ptz file');
-  const view = new DataView(bytes.buffer, bytes.byteOffset, bytes.byteLength);
+// §1: the attribute table follows the header, and the chunk table follows it, so that
+// table_end = 64 + 8 x attribute_count + (40 + 4 x attribute_count) x chunk_count.
+function chunkTableStart(attributeCount) {
+  return HEADER_BYTES + ATTRIBUTE_ENTRY_BYTES * attributeCount;
+}
+function chunkEntryBytes(attributeCount) {
+  return CHUNK_ENTRY_BYTES + 4 * attributeCount;
+}
 
-  const versionMajor = bytes[4], versionMinor = bytes[5];
-  if (versionMajor !== 1) fail(`unsupported version ${versionMajor}.${versionMinor} (this decoder reads 1.x)`);
-  const stored = view.getUint32(size - 4, true);
-  const actual = crc32(bytes, 0, size - 4);
-  if (stored !== actual) fail(`checksum mismatch: corrupt file (stored ${stored.toString(16)}, computed ${actual.toString(16)})`);
+/** §1.1 the 64-byte header: each field in its range, and a finite grid. */
+function readFileHeader(bytes, view, maxPoints) {
+  const h = {
+    version_major: bytes[4],
+    version_minor: bytes[5],            // any minor is read (§1.1, §1.4)
+    flags: view.getUint16(6, true),     // bit 0 is checked against the chunks below; bits 1-15 are not (§1.4)
+    points: readU64(view, 8),
+    bits: bytes[16],
+    coder: bytes[17],
+    attribute_count: bytes[18],
+    context_set: bytes[19],
+    chunk_count: view.getUint32(20, true),
+    origin: [view.getFloat64(24, true), view.getFloat64(32, true), view.getFloat64(40, true)],
+    step: view.getFloat64(48, true),
+    prefix_crc: view.getUint32(56, true),   // checked in readHeader; bytes 60-63 are reserved, not checked (§1.4)
+  };
+  // "0..8 (version 1.0: 0)": a file that says it is 1.0 has no attribute table.
+  const maxAttributes = h.version_minor === 0 ? 0 : MAX_ATTRIBUTES;
+  if (h.bits < 4 || h.bits > 21) fail(`bits = ${h.bits}, must be 4..21`);
+  if (h.coder > 1) fail(`coder = ${h.coder}, must be 0 (axial) or 1 (radial)`);
+  if (h.attribute_count > maxAttributes) fail(`attribute_count = ${h.attribute_count}, must be 0..${maxAttributes} in version 1.${h.version_minor}`);
+  if (h.context_set > 1) fail(`context_set = ${h.context_set}, must be 0 or 1`);
+  if (h.chunk_count < 1 || h.chunk_count > MAX_CHUNKS) fail(`chunk_count = ${h.chunk_count}, must be 1..2^20`);
+  if (!h.origin.every(Number.isFinite)) fail('origin is not finite');
+  if (!Number.isFinite(h.step) || !(h.step > 0)) fail(`step = ${h.step}, must be finite and > 0`);
+  // The finite-grid rule: the far corner origin + (2^bits - 1) * step, product first, in binary64.
+  const far = h.origin.map((o) => o + (2 ** h.bits - 1) * h.step);
+  if (!far.every(Number.isFinite)) fail(`the grid is not finite: origin + (2^${h.bits} - 1) * ${h.step} overflows`);
+  if (h.points > maxPoints) fail(`${h.points} points exceed the limit of ${maxPoints}`);
+  h.coder_name = CODER_NAMES[h.coder];
+  h.context_set_name = CONTEXT_NAMES[h.context_set];
+  return h;
+}
 
-  const flags = view.getUint16(6, true);   // bits 1-15 are not checked (§1.4)
-  const points = readU64(view, 8);
-  const bits = bytes[16], coder = bytes[17], attributeCount = bytes[18], contextSet = bytes[19];
-  const chunkCount = view.getUint32(20, true);
-  if (bits < 4 || bits > 21) fail(`bits = ${bits}, must be 4..21`);
-  if (coder > 1) fail(`coder = ${coder}, must be 0 (axial) or 1 (radial)`);
-  if (attributeCount !== 0) fail(`attribute_count = ${attributeCount}, must be 0 in version 1`);
-  if (contextSet > 1) fail(`context_set = ${contextSet}, must be 0 or 1`);
-  if (chunkCount < 1 || chunkCount > MAX_CHUNKS) fail(`chunk_count = ${chunkCount}, must be 1..2^20`);
-  const origin = [view.getFloat64(24, true), view.getFloat64(32, true), view.getFloat64(40, true)];
-  const step = view.getFloat64(48, true);
-  if (!origin.every(Number.isFinite)) fail('origin is not finite');
-  if (!Number.isFinite(step) || !(step > 0)) fail(`step = ${step}, must be finite and > 0`);
-  if (points > maxPoints) fail(`${points} points exceed the limit of ${maxPoints}`);
+/** §1.5 the attribute descriptors, 8 bytes each, right after the header. */
+function readAttributeTable(bytes, view, count) {
+  const attributes = [];
+  const kinds = new Set();
+  for (let k = 0; k < count; k++) {
+    const e = HEADER_BYTES + ATTRIBUTE_ENTRY_BYTES * k;
+    const a = {
+      kind: bytes[e],
+      components: bytes[e + 1],
+      bits: bytes[e + 2],
+      coding: bytes[e + 3],                 // section 7 says which codings exist (none yet)
+      parameter: view.getUint16(e + 4, true),
+      space: bytes[e + 6],                  // byte 7 is reserved, not checked (§1.4)
+    };
+    const where = `attribute ${k}`;
+    const known = ATTRIBUTE_KINDS.get(a.kind);
+    if (!known) fail(`${where}: kind ${a.kind} is not one this decoder knows (1 colour, 2 intensity)`);
+    if (kinds.has(a.kind)) fail(`${where}: a second ${known.name} attribute (at most one of each kind)`);
+    kinds.add(a.kind);
+    if (a.components !== known.components) fail(`${where}: ${known.name} with ${a.components} components, must be ${known.components}`);
+    if (a.bits < 1 || a.bits > 16) fail(`${where}: bits = ${a.bits}, must be 1..16`);
+    if (a.space !== 0) fail(`${where}: space = ${a.space}, must be 0 (${known.name === 'colour' ? 'sRGB' : 'the only one'})`);
+    a.kind_name = known.name;
+    attributes.push(a);
+  }
+  return attributes;
+}
 
-  const tableEnd = HEADER_BYTES + CHUNK_ENTRY_BYTES * chunkCount;
-  if (tableEnd + 4 > size) fail(`truncated: ${chunkCount} chunk entries do not fit in ${size} bytes`);
+/**
+ * §1.2 the chunk entries, and where each chunk's payload lies: the payloads follow
+ * the table in table order and fill the file up to the checksum exactly.
+ */
+function readChunkTable(bytes, view, h) {
+  const n = h.attribute_count;
+  const first = chunkTableStart(n), entryBytes = chunkEntryBytes(n);
+  const payloadEnd = bytes.length - 4;
   const chunks = [];
-  let offset = tableEnd, sumPoints = 0, anyDuplicates = false;
-  for (let c = 0; c < chunkCount; c++) {
-    const e = HEADER_BYTES + CHUNK_ENTRY_BYTES * c;
+  let offset = first + entryBytes * h.chunk_count, sumPoints = 0;
+  for (let c = 0; c < h.chunk_count; c++) {
+    const e = first + entryBytes * c;
     const ch = {
       points: readU64(view, e),
       unique_points: readU64(view, e + 8),
-      parts: view.getUint32(e + 16, true),
-      max_L: view.getFloat32(e + 20, true),
-      tree_bytes: view.getUint32(e + 24, true),
-      geometry_bytes: view.getUint32(e + 28, true),
+      parts: view.getUint32(e + 16, true),          // 0: an occupancy chunk (section 6)
+      max_L: view.getFloat32(e + 20, true),         // informational, not checked (§1.4)
+      stream0_bytes: view.getUint32(e + 24, true),  // tree stream (§3.1)
+      stream1_bytes: view.getUint32(e + 28, true),  // geometry stream (§3.2, §4)
       duplicate_bytes: view.getUint32(e + 32, true),
+      chunk_crc: view.getUint32(e + 36, true),      // checked in readHeader (version_minor >= 1)
+      attribute_bytes: Array.from({ length: n }, (_, k) => view.getUint32(e + 40 + 4 * k, true)),
     };
     const where = `chunk ${c}`;
     if (ch.points < 1) fail(`${where}: points = 0`);
+    if (ch.unique_points < 1) fail(`${where}: unique_points = 0`);
     if (ch.unique_points > ch.points) fail(`${where}: unique_points ${ch.unique_points} > points ${ch.points}`);
-    if (ch.parts < 1 || ch.parts > ch.unique_points) fail(`${where}: parts = ${ch.parts}, must be 1..unique_points (${ch.unique_points})`);
-    const hasDuplicates = ch.points > ch.unique_points;
-    anyDuplicates ||= hasDuplicates;
-    if (ch.unique_points > MAX_VERTICES_PER_TREE_BYTE * (ch.tree_bytes + 8)) {
-      fail(`${where}: ${ch.unique_points} unique points cannot fit in a ${ch.tree_bytes}-byte tree stream`);
+    if (ch.parts > ch.unique_points) fail(`${where}: parts = ${ch.parts} > unique_points ${ch.unique_points}`);
+    // duplicate_bytes is not checked against points = unique_points: that stream is never read (§1.4).
+    if (ch.parts > 0 && ch.unique_points > MAX_VERTICES_PER_TREE_BYTE * (ch.stream0_bytes + 8)) {
+      fail(`${where}: ${ch.unique_points} unique points cannot fit in a ${ch.stream0_bytes}-byte tree stream`);
     }
     sumPoints += ch.points;
-    if (sumPoints > points) fail(`chunk points add up to more than the header's ${points}`);
+    if (sumPoints > h.points) fail(`chunk points add up to more than the header's ${h.points}`);
     ch.offset = offset;
-    offset += ch.tree_bytes + ch.geometry_bytes + ch.duplicate_bytes;  // each < 2^32: exact
-    if (offset > size - 4) fail(`truncated: ${where}'s streams end past the checksum`);
+    ch.payload_bytes = ch.stream0_bytes + ch.stream1_bytes + ch.duplicate_bytes + ch.attribute_bytes.reduce((s, b) => s + b, 0);
+    offset += ch.payload_bytes;                     // < 11 x 2^32 a chunk: exact
+    if (offset > payloadEnd) fail(`truncated: ${where}'s streams end past the checksum`);
     chunks.push(ch);
   }
-  if (sumPoints !== points) fail(`chunk points add up to ${sumPoints}, header says ${points}`);
-  if (offset !== size - 4) fail(`${size - 4 - offset} unaccounted bytes between the chunk payloads and the checksum`);
+  if (sumPoints !== h.points) fail(`chunk points add up to ${sumPoints}, header says ${h.points}`);
+  if (offset !== payloadEnd) fail(`${payloadEnd - offset} unaccounted bytes between the chunk payloads and the checksum`);
   // Flag bit 0 must be set when a chunk has duplicates; set without them, it is not checked (§1.4).
-  if (anyDuplicates && !(flags & 1)) fail('a chunk has duplicates but flag bit 0 is clear');
+  if (chunks.some((ch) => ch.points > ch.unique_points) && !(h.flags & 1)) fail('a chunk has duplicates but flag bit 0 is clear');
+  return chunks;
+}
 
-  return {
-    version_major: versionMajor,
-    version_minor: versionMinor,
-    flags,
-    points,
-    bits,
-    coder,
-    coder_name: CODER_NAMES[coder],
-    attribute_count: attributeCount,
-    context_set: contextSet,
-    context_set_name: CONTEXT_NAMES[contextSet],
-    chunk_count: chunkCount,
-    origin,
-    step,
-    chunks,
-  };
+/**
+ * §1.1 prefix_crc: CRC-32 (§1.3) of bytes [0, 56) then [64, table_end), that is the
+ * header without its last 8 bytes, and both tables.
+ */
+function prefixCrc(bytes, tableEnd) {
+  return crc32(bytes, HEADER_BYTES, tableEnd, crc32(bytes, 0, 56));
+}
+
+/**
+ * Parses and checks all of section 1: header, attribute table, chunk table, sizes
+ * and the three kinds of checksum.  Section 1 alone says nothing about the streams
+ * (sections 2 to 7); decode() reads them.
+ */
+export function readHeader(bytes, { maxPoints = DEFAULT_MAX_POINTS } = {}) {
+  if (!(bytes instanceof Uint8Array)) fail('decode() takes a Uint8Array');
+  const size = bytes.length;
+  if (size < HEADER_BYTES + 4) fail(`file too short: ${size} bytes`);
+  for (let i = 0; i < 4; i++) if (bytes[i] !== MAGIC[i]) fail('bad magic: not a .ptz file');
+  if (bytes[4] !== 1) fail(`unsupported version ${bytes[4]}.${bytes[5]} (this decoder reads 1.x)`);
+  const view = new DataView(bytes.buffer, bytes.byteOffset, bytes.byteLength);
+  const stored = view.getUint32(size - 4, true), actual = crc32(bytes, 0, size - 4);
+  if (stored !== actual) fail(`checksum mismatch: corrupt file (stored ${hex(stored)}, computed ${hex(actual)})`);
+
+  const h = readFileHeader(bytes, view, maxPoints);
+  const tableEnd = chunkTableStart(h.attribute_count) + chunkEntryBytes(h.attribute_count) * h.chunk_count;
+  if (tableEnd + 4 > size) fail(`truncated: the tables (${tableEnd} bytes) do not fit in ${size} bytes`);
+  // In files of version 1.0 the CRC fields are reserved, and not checked (§1.4).
+  const checksummed = h.version_minor >= 1;
+  if (checksummed) {
+    const crc = prefixCrc(bytes, tableEnd);
+    if (crc !== h.prefix_crc) fail(`prefix_crc mismatch: corrupt header or tables (stored ${hex(h.prefix_crc)}, computed ${hex(crc)})`);
+  }
+  h.attributes = readAttributeTable(bytes, view, h.attribute_count);
+  h.chunks = readChunkTable(bytes, view, h);
+  if (checksummed) {
+    h.chunks.forEach((ch, c) => {
+      const crc = crc32(bytes, ch.offset, ch.offset + ch.payload_bytes);
+      if (crc !== ch.chunk_crc) fail(`chunk ${c}: chunk_crc mismatch: corrupt payload (stored ${hex(ch.chunk_crc)}, computed ${hex(crc)})`);
+    });
+  }
+  return h;
+}
+
+/**
+ * §1.4 a decoder that does not implement occupancy chunks (section 6) or an
+ * attribute's coding (section 7) refuses the file as unsupported.  Both sections
+ * are reserved today, so this decoder implements neither.
+ */
+function refuseUnsupported(h) {
+  for (const [k, a] of h.attributes.entries()) {
+    unsupported(`attribute ${k} (${a.kind_name}): coding ${a.coding} is not one this decoder implements (FORMAT.md section 7)`);
+  }
+  const c = h.chunks.findIndex((ch) => ch.parts === 0);
+  if (c >= 0) unsupported(`chunk ${c} is an occupancy chunk (parts = 0), which this decoder does not implement (FORMAT.md section 6)`);
 }
 
 // ---------------------------------------------------------------------------------
@@ -391,9 +504,10 @@ function decodeChunk(bytes, header, ch, chunkIndex, grid, outPoint) {
   const dupModels = pool.alloc(3 * UINT_MODELS);             // duplicates[min(prev, 2)]
   pool.init();
 
-  const t0 = ch.offset, g0 = t0 + ch.tree_bytes, d0 = g0 + ch.geometry_bytes;
-  const tree = new RangeDecoder(bytes, t0, ch.tree_bytes, `${where} tree`, pool);
-  const geo = new RangeDecoder(bytes, g0, ch.geometry_bytes, `${where} geometry`, pool);
+  // §1.2 stream 0 is the tree stream, stream 1 the geometry stream, then the duplicates.
+  const t0 = ch.offset, g0 = t0 + ch.stream0_bytes, d0 = g0 + ch.stream1_bytes;
+  const tree = new RangeDecoder(bytes, t0, ch.stream0_bytes, `${where} tree`, pool);
+  const geo = new RangeDecoder(bytes, g0, ch.stream1_bytes, `${where} geometry`, pool);
   const dup = hasDuplicates ? new RangeDecoder(bytes, d0, ch.duplicate_bytes, `${where} duplicate`, pool) : null;
 
   // Per-vertex state (§3): position, edge d, normal n, magnitude class of its own
@@ -619,10 +733,12 @@ function decodeChunk(bytes, header, ch, chunkIndex, grid, outPoint) {
  * Decodes a whole .ptz file.  Returns { header, grid }: grid is a Uint32Array of
  * x, y, z grid coordinates per point, in decode order (chunks in table order, each
  * in spanning-forest order, a vertex's copies together).  World position of a point
- * = origin + q * step.  Throws an Error for any input that breaks FORMAT.md.
+ * = origin + q * step.  Throws a PtzError for any input that breaks FORMAT.md
+ * (code 'invalid'), or that needs sections 6 or 7 (code 'unsupported').
  */
 export function decode(bytes, options = {}) {
   const header = readHeader(bytes, options);
+  refuseUnsupported(header);
   const grid = new Uint32Array(header.points * 3);
   let out = 0;
   header.chunks.forEach((ch, i) => {

@@ -10,7 +10,8 @@ import fs from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
 import { ROOT, findPoints, hasNative, nativeInfo, nativeRawGrid, ptzBin, ptzFiles } from '../../tools/ptz-node.mjs';
-import { decode, crc32, readHeader } from '../../tools/spec-decoder.mjs';
+import { decode, readHeader } from '../../tools/spec-decoder.mjs';
+import { reseal } from '../../tools/ptz-seal.mjs';
 import { readChunkTable } from '../../web/PTZLoader.js';
 
 const CORPUS = path.join(ROOT, 'tests', 'fuzz', 'corpus');
@@ -105,7 +106,7 @@ test('PTZLoader.readChunkTable reads the chunk table as the spec decoder does, a
     const bytes = read(file);
     const expected = readHeader(bytes).chunks.map((c) => ({
       points: c.points, uniquePoints: c.unique_points, parts: c.parts,
-      treeBytes: c.tree_bytes, geometryBytes: c.geometry_bytes, duplicateBytes: c.duplicate_bytes,
+      treeBytes: c.stream0_bytes, geometryBytes: c.stream1_bytes, duplicateBytes: c.duplicate_bytes,
     }));
     assert.deepEqual(readChunkTable(buffer(bytes)), expected, path.relative(ROOT, file));
     if (expected.length > 1) several++;
@@ -148,11 +149,8 @@ test('corrupt input throws: truncations, a flipped byte, bad magic, wrong versio
   assert.throws(() => decode('not bytes'), Error);
 });
 
-/** Rewrites the checksum so that corruption gets past it. */
-function fixCrc(bytes) {
-  new DataView(bytes.buffer, bytes.byteOffset, bytes.byteLength).setUint32(bytes.length - 4, crc32(bytes, 0, bytes.length - 4), true);
-  return bytes;
-}
+/** Rewrites the checksums (FORMAT.md 1.3) so that corruption gets past them. */
+const fixCrc = (bytes) => reseal(bytes);
 
 test('header rule violations throw even with a valid checksum; fields FORMAT.md 1.4 leaves unchecked do not', () => {
   const good = read(path.join(CORPUS, 'dups-axial-b12.ptz'));
