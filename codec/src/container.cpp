@@ -106,6 +106,8 @@ RawHeader parse_header(const uint8_t* data, FileLayout& L) {
 }
 
 Status check_header(const RawHeader& raw, Header& h) {
+  if (raw.attributes != 0 && h.version_minor == 0)
+    return corrupt("corrupt header: attributes in a file of version 1.0");
   if (h.bits < kMinBits || h.bits > kMaxBits) return corrupt("corrupt header: bits out of range");
   if (raw.coder > 1) return corrupt("corrupt header: unknown correction coder");
   h.coder = Coder(raw.coder);
@@ -151,7 +153,7 @@ Status parse_attribute_table(const uint8_t* table, size_t count, Header& h) {
   return Status::success();
 }
 
-Status read_chunk_entry(ByteReader& t, size_t attributes, uint16_t flags, ChunkEntry& c) {
+Status read_chunk_entry(ByteReader& t, size_t attributes, uint16_t flags, int minor, ChunkEntry& c) {
   c.points = t.u64();
   c.unique_points = t.u64();
   c.parts = t.u32();
@@ -164,6 +166,7 @@ Status read_chunk_entry(ByteReader& t, size_t attributes, uint16_t flags, ChunkE
   if (c.points == 0) return corrupt("corrupt chunk table: empty chunk");
   if (c.unique_points == 0 || c.unique_points > c.points || c.parts > c.unique_points)
     return corrupt("corrupt chunk table: inconsistent point counts");
+  if (c.parts == 0 && minor == 0) return corrupt("corrupt chunk table: an occupancy chunk in a file of version 1.0");
   if (c.points > c.unique_points && !(flags & kFlagDuplicates))
     return corrupt("corrupt chunk table: duplicates without a duplicate stream");
   return Status::success();
@@ -186,7 +189,7 @@ Status parse_chunk_table(const uint8_t* table, uint32_t count, FileLayout& L, ui
   h.tree_bytes = h.geometry_bytes = h.duplicate_bytes = 0;
   for (uint32_t i = 0; i < count; ++i) {
     ChunkEntry& c = L.chunks[i];
-    if (Status s = read_chunk_entry(t, attributes, L.flags, c); !s.ok()) return s;
+    if (Status s = read_chunk_entry(t, attributes, L.flags, L.minor, c); !s.ok()) return s;
     L.chunk_offset[i] = L.payload_offset + payload;
     h.chunk_table[i] = {c.points,
                         c.unique_points,
