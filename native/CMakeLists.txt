@@ -2,12 +2,14 @@ find_package(CLI11 CONFIG REQUIRED)
 find_path(LZF_INCLUDE_DIR lzf.h PATH_SUFFIXES liblzf REQUIRED)
 find_library(LZF_LIBRARY lzf REQUIRED)
 
-# Readers for the formats scans come in (PLY, PCD, XYZ/PTS, OBJ, OFF), the PLY
+# Readers for the formats scans come in (PLY, PCD, LAS, XYZ/PTS, OBJ, OFF), the PLY
 # writer, and the atomic file writer that every output goes through.
 # (scripts/fuzz.sh builds its targets from this list.)
 set(PTZ_IO_SOURCES
   io/atomic_file.cpp
+  io/attributes.cpp
   io/detect.cpp
+  io/las.cpp
   io/parse_util.cpp
   io/pcd.cpp
   io/ply.cpp

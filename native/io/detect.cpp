@@ -46,6 +46,7 @@ Format from_content(std::string_view text) {
   LineReader lines(head.data(), head.data() + head.size());
   std::string_view line;
   if (lines.next(line) && trim(line) == "ply") return Format::Ply;
+  if (starts_with(text, "LASF")) return Format::Las;
   if (looks_like_pcd(head)) return Format::Pcd;
   if (is_off_magic(first_token(first_content_line(head)))) return Format::Off;
   return Format::Unknown;
@@ -59,6 +60,7 @@ Format from_extension(const std::string& name) {
   std::string ext = lower(std::string_view(base).substr(dot + 1));
   if (ext == "ply") return Format::Ply;
   if (ext == "pcd") return Format::Pcd;
+  if (ext == "las" || ext == "laz") return Format::Las;
   if (ext == "off") return Format::Off;
   if (ext == "obj") return Format::Obj;
   if (ext == "pts") return Format::Pts;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <charconv>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 
@@ -19,6 +20,12 @@ std::string quote(std::string_view token) {
   for (char c : token.substr(0, kMax)) q += (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) ? '?' : c;
   if (token.size() > kMax) q += "...";
   return q + "'";
+}
+
+std::string format_number(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.9g", v);
+  return buf;
 }
 
 void reserve_points(PointSet& out, uint64_t declared, uint64_t available_bytes, uint64_t min_bytes_per_point) {

@@ -24,15 +24,20 @@ struct ParseError : std::runtime_error {
 // produce a megabyte-long "one line" reason.
 std::string quote(std::string_view token);
 
-// Appends a point, or counts it as dropped when any coordinate is NaN/inf.
-inline void add_point(PointSet& out, double x, double y, double z) {
+// A number for a message: up to 9 significant digits ("300", "0.25", "nan").
+std::string format_number(double v);
+
+// Appends a point, or counts it as dropped when any coordinate is NaN/inf;
+// true when kept (its attributes are then to be appended too).
+inline bool add_point(PointSet& out, double x, double y, double z) {
   if (std::isfinite(x) && std::isfinite(y) && std::isfinite(z)) {
     out.xyz.push_back(x);
     out.xyz.push_back(y);
     out.xyz.push_back(z);
-  } else {
-    ++out.dropped;
+    return true;
   }
+  ++out.dropped;
+  return false;
 }
 
 // Reserves room for `declared` points, but never more than `available_bytes`

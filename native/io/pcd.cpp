@@ -1,12 +1,16 @@
 // PCD reader (Point Cloud Library format, v0.7 and the older headers without
 // VERSION/TYPE/COUNT): DATA ascii, binary and binary_compressed.  Binary data
-// is little-endian, as every PCL build in practice writes it.
+// is little-endian, as every PCL build in practice writes it.  Attributes: the
+// packed colour `rgb` or `rgba` and `intensity`.
 #include <lzf.h>
 
+#include <algorithm>
+#include <cstring>
 #include <memory>
 #include <string>
 #include <vector>
 
+#include "io/attributes.h"
 #include "io/parse_util.h"
 #include "io/readers.h"
 
@@ -33,9 +37,15 @@ struct PcdHeader {
   size_t count_line = 0;  // header line that fixes the point count, for messages
   size_t body_offset = 0;
   size_t body_line = 0;
-  size_t axis_index[3] = {0, 0, 0};  // fields holding x, y, z
-  const PcdField& axis(int a) const { return fields[axis_index[a]]; }
+  // Fields holding x, y, z, then the packed colour and the intensity (-1: none).
+  int role_field[5] = {-1, -1, -1, -1, -1};
+  bool rgba = false;  // the colour word's top byte is alpha
+  bool has(int role) const { return role_field[role] >= 0; }
+  const PcdField& role(int r) const { return fields[static_cast<size_t>(role_field[r])]; }
+  const PcdField& axis(int a) const { return role(a); }
 };
+
+enum PcdRole { kX, kY, kZ, kColour, kIntensity, kRoles };
 
 // Header values as written, before they are checked against each other.
 struct RawHeader {
@@ -169,8 +179,31 @@ void find_axes(PcdHeader& h, size_t line) {
     while (i < h.fields.size() && h.fields[i].name != kNames[a]) ++i;
     if (i == h.fields.size()) fail_at(line, std::string("no '") + kNames[a] + "' field");
     if (h.fields[i].count != 1) fail_at(line, std::string("field '") + kNames[a] + "' has COUNT > 1");
-    h.axis_index[a] = i;
+    h.role_field[a] = static_cast<int>(i);
   }
+}
+
+int find_field(const PcdHeader& h, const char* name) {
+  for (size_t i = 0; i < h.fields.size(); ++i)
+    if (h.fields[i].name == name) return static_cast<int>(i);
+  return -1;
+}
+
+// PCL packs colour into one 4-byte field, `rgb` (alpha unused) or `rgba`, typed F or U.
+void find_attributes(PcdHeader& h, size_t line) {
+  int colour = find_field(h, "rgb");
+  if (colour < 0 && (colour = find_field(h, "rgba")) >= 0) h.rgba = true;
+  if (colour >= 0) {
+    const PcdField& f = h.fields[static_cast<size_t>(colour)];
+    if (f.size != 4 || f.count != 1)
+      fail_at(line, "field " + quote(f.name) + " has SIZE " + std::to_string(f.size) + " and COUNT " +
+                        std::to_string(f.count) + ": packed colour must be one 4-byte value");
+    h.role_field[kColour] = colour;
+  }
+  int intensity = find_field(h, "intensity");
+  if (intensity >= 0 && h.fields[static_cast<size_t>(intensity)].count != 1)
+    fail_at(line, "field 'intensity' has COUNT > 1");
+  h.role_field[kIntensity] = intensity;
 }
 
 // POINTS must agree with WIDTH x HEIGHT; either may be missing in old headers.
@@ -194,7 +227,7 @@ void resolve_point_count(const RawHeader& raw, PcdHeader& h) {
   h.points = raw.points;
 }
 
-PcdHeader parse_header(const uint8_t* data, size_t size) {
+PcdHeader parse_header(const uint8_t* data, size_t size, const ReadOptions& options) {
   const char* begin = reinterpret_cast<const char*>(data);
   LineReader lines(begin, begin + size);
   RawHeader raw;
@@ -207,6 +240,7 @@ PcdHeader parse_header(const uint8_t* data, size_t size) {
     if (!parse_header_line(kw, tokens, lines.line_number(), raw, h.data)) continue;
     build_fields(raw, h);
     find_axes(h, raw.fields_line ? raw.fields_line : raw.data_line);
+    if (options.attributes) find_attributes(h, raw.fields_line ? raw.fields_line : raw.data_line);
     resolve_point_count(raw, h);
     h.body_offset = static_cast<size_t>(lines.position() - begin);
     h.body_line = lines.line_number() + 1;
@@ -222,8 +256,63 @@ PcdHeader parse_header(const uint8_t* data, size_t size) {
           "POINTS " + std::to_string(h.points) + " but file ends after " + std::to_string(points_read) + " points");
 }
 
+// Gathers the values of the kept points into `out`.
+class PcdSink {
+ public:
+  PcdSink(const PcdHeader& h, PointSet& out, uint64_t reserve) : h_(h), out_(out), alpha_(255, true) {
+    out.xyz.reserve(static_cast<size_t>(reserve) * 3);
+    if (h.has(kColour)) out.colour.reserve(static_cast<size_t>(reserve) * 3);
+    if (h.has(kIntensity)) intensity_.reserve(static_cast<size_t>(reserve));
+  }
+  // `word` is the packed colour: R, G, B in bytes 2, 1, 0, alpha in byte 3.
+  void add(const double xyz[3], uint32_t word, double intensity) {
+    if (!add_point(out_, xyz[0], xyz[1], xyz[2])) return;
+    if (h_.has(kColour)) {
+      for (int shift : {16, 8, 0}) out_.colour.push_back(static_cast<uint16_t>((word >> shift) & 0xFF));
+      if (h_.rgba) alpha_.see(word >> 24);
+    }
+    if (h_.has(kIntensity)) intensity_.push_back(intensity);
+  }
+  void finish() {
+    if (h_.has(kColour)) out_.colour_bits = 8;
+    if (h_.has(kIntensity)) {
+      std::string why = intensity_from_numbers(intensity_, out_);
+      if (!why.empty()) fail("field 'intensity': " + why);
+    }
+    alpha_.finish(out_);
+  }
+
+ private:
+  const PcdHeader& h_;
+  PointSet& out_;
+  std::vector<double> intensity_;
+  AlphaCheck alpha_;
+};
+
+// An ascii packed colour: PCL writes the 32-bit word as an integer, older
+// writers the float whose bits are the word.
+bool parse_colour_word(std::string_view t, const PcdField& f, uint32_t& word) {
+  uint64_t u;
+  if (parse_u64(t, u)) {
+    if (u > UINT32_MAX) return false;
+    word = static_cast<uint32_t>(u);
+    return true;
+  }
+  if (f.type != Scalar::F32) {  // I: a negative word, as a signed writer prints it
+    int64_t i;
+    if (!parse_i64(t, i) || i < INT32_MIN) return false;
+    word = static_cast<uint32_t>(i);
+    return true;
+  }
+  double d;
+  if (!parse_double(t, d)) return false;
+  float fl = static_cast<float>(d);
+  std::memcpy(&word, &fl, 4);
+  return true;
+}
+
 void read_ascii(const PcdHeader& h, LineReader& lines, PointSet& out) {
-  reserve_points(out, h.points, lines.remaining(), 2 * h.values_per_point);
+  PcdSink sink(h, out, std::min(h.points, lines.remaining() / (2 * h.values_per_point) + 1));
   std::string_view line;
   for (uint64_t i = 0; i < h.points; ++i) {
     do {
@@ -232,35 +321,44 @@ void read_ascii(const PcdHeader& h, LineReader& lines, PointSet& out) {
     size_t n = lines.line_number();
     Tokens tokens(line);
     std::string_view t;
-    double xyz[3] = {0, 0, 0};
+    double values[kRoles] = {0, 0, 0, 0, 0};
+    uint32_t word = 0;
     for (uint64_t c = 0; c < h.values_per_point; ++c) {
       if (!tokens.next(t))
         fail_at(n, "expected " + std::to_string(h.values_per_point) + " values per point, found " + std::to_string(c));
-      for (int a = 0; a < 3; ++a)
-        if (h.axis(a).column == c && !parse_double(t, xyz[a])) fail_at(n, quote(t) + " is not a number");
+      for (int r = 0; r < kRoles; ++r) {
+        if (!h.has(r) || h.role(r).column != c) continue;
+        bool ok = r == kColour ? parse_colour_word(t, h.role(r), word) : parse_double(t, values[r]);
+        if (!ok) fail_at(n, quote(t) + " is not a " + (r == kColour ? "packed colour" : "number"));
+      }
     }
     if (!tokens.empty()) fail_at(n, "more than " + std::to_string(h.values_per_point) + " values per point");
-    add_point(out, xyz[0], xyz[1], xyz[2]);
+    sink.add(values, word, values[kIntensity]);
   }
+  sink.finish();
 }
 
-// Reads x/y/z at base[a] + i * stride[a]: covers both the interleaved layout
-// of DATA binary and the field-after-field layout of binary_compressed.
-void read_strided(const PcdHeader& h, const uint8_t* const base[3], const uint64_t stride[3], PointSet& out) {
-  out.xyz.reserve(static_cast<size_t>(h.points) * 3);  // callers checked the data holds them
-  Scalar type[3] = {h.axis(0).type, h.axis(1).type, h.axis(2).type};
+// Reads each role at base[r] + i * stride[r]: covers both the interleaved
+// layout of DATA binary and the field-after-field layout of binary_compressed.
+void read_strided(const PcdHeader& h, const uint8_t* const base[kRoles], const uint64_t stride[kRoles], PointSet& out) {
+  PcdSink sink(h, out, h.points);  // callers checked the data holds them
   for (uint64_t i = 0; i < h.points; ++i) {
-    add_point(out, load_scalar(base[0] + i * stride[0], type[0], false),
-              load_scalar(base[1] + i * stride[1], type[1], false),
-              load_scalar(base[2] + i * stride[2], type[2], false));
+    double xyz[3];
+    for (int a = 0; a < 3; ++a) xyz[a] = load_scalar(base[a] + i * stride[a], h.axis(a).type, false);
+    uint32_t word = h.has(kColour) ? load_u32_le(base[kColour] + i * stride[kColour]) : 0;
+    double intensity =
+        h.has(kIntensity) ? load_scalar(base[kIntensity] + i * stride[kIntensity], h.role(kIntensity).type, false) : 0;
+    sink.add(xyz, word, intensity);
   }
+  sink.finish();
 }
 
 void read_binary(const PcdHeader& h, const uint8_t* body, uint64_t available, PointSet& out) {
   if (h.points > available / h.point_size) fail_truncated(h, available / h.point_size);
-  const uint8_t* base[3];
-  uint64_t stride[3];
-  for (int a = 0; a < 3; ++a) base[a] = body + h.axis(a).offset, stride[a] = h.point_size;
+  const uint8_t* base[kRoles] = {};
+  uint64_t stride[kRoles] = {};
+  for (int r = 0; r < kRoles; ++r)
+    if (h.has(r)) base[r] = body + h.role(r).offset, stride[r] = h.point_size;
   read_strided(h, base, stride, out);
 }
 
@@ -287,16 +385,17 @@ void read_compressed(const PcdHeader& h, const uint8_t* body, uint64_t available
   std::unique_ptr<uint8_t[]> raw(new uint8_t[static_cast<size_t>(unpacked)]);
   unsigned got = lzf_decompress(body + 8, static_cast<unsigned>(packed), raw.get(), static_cast<unsigned>(unpacked));
   if (got != unpacked) fail("corrupt LZF data");
-  const uint8_t* base[3];
-  uint64_t stride[3];
-  for (int a = 0; a < 3; ++a) base[a] = raw.get() + h.points * h.axis(a).offset, stride[a] = h.axis(a).size;
+  const uint8_t* base[kRoles] = {};
+  uint64_t stride[kRoles] = {};
+  for (int r = 0; r < kRoles; ++r)
+    if (h.has(r)) base[r] = raw.get() + h.points * h.role(r).offset, stride[r] = h.role(r).size;
   read_strided(h, base, stride, out);
 }
 
 }  // namespace
 
-void read_pcd(const uint8_t* data, size_t size, PointSet& out) {
-  PcdHeader h = parse_header(data, size);
+void read_pcd(const uint8_t* data, size_t size, const ReadOptions& options, PointSet& out) {
+  PcdHeader h = parse_header(data, size, options);
   const uint8_t* body = data + h.body_offset;
   uint64_t available = size - h.body_offset;
   switch (h.data) {

@@ -1,10 +1,14 @@
 // PLY reader: ascii, binary_little_endian and binary_big_endian.  Only the
-// first 'vertex' element is decoded; elements before it are skipped (their
+// first 'vertex' element is decoded (x y z, colour, intensity); elements before it are skipped (their
 // sizes must still be walked, since list properties make them variable-length)
 // and elements after it are never looked at.
+#include <algorithm>
+#include <cmath>
+#include <initializer_list>
 #include <string>
 #include <vector>
 
+#include "io/attributes.h"
 #include "io/parse_util.h"
 #include "io/readers.h"
 
@@ -137,19 +141,135 @@ PlyHeader parse_header(const uint8_t* data, size_t size) {
   fail("header ends without 'end_header' (truncated file?)");
 }
 
-// Per property of the vertex element: 0/1/2 for x/y/z, -1 for anything else.
-std::vector<int> find_xyz(const PlyElement& v) {
-  std::vector<int> axis(v.props.size(), -1);
+// ---------------------------------------------------------------- vertex layout
+
+std::string property_list(const PlyElement& e) {
+  std::string s;
+  for (const auto& p : e.props) s += (s.empty() ? "" : " ") + p.name;
+  return s;
+}
+
+// What a vertex property holds.  Colour is red green blue (or diffuse_*), alpha
+// is read only to say whether dropping it loses anything.
+enum Role : int { kX, kY, kZ, kRed, kGreen, kBlue, kIntensity, kAlpha, kRoles };
+
+struct VertexLayout {
+  std::vector<int> role;  // per property: its Role, or -1
+  int prop[kRoles];       // per role: its property index, or -1
+  Scalar type[kRoles];
+  bool has(Role r) const { return prop[r] >= 0; }
+};
+
+int find_property(const PlyElement& v, std::initializer_list<const char*> names) {
+  for (const char* name : names)
+    for (size_t i = 0; i < v.props.size(); ++i)
+      if (lower(v.props[i].name) == name) return static_cast<int>(i);
+  return -1;
+}
+
+void assign(VertexLayout& l, const PlyElement& v, Role r, int i) {
+  l.prop[r] = i;
+  if (i < 0) return;
+  l.role[static_cast<size_t>(i)] = r;
+  l.type[r] = v.props[static_cast<size_t>(i)].type;
+}
+
+const char* type_name(Scalar t) {
+  static const char* kNames[] = {"char", "uchar", "short",  "ushort", "int",
+                                 "uint", "int64", "uint64", "float",  "double"};
+  return kNames[static_cast<int>(t)];
+}
+
+// The three colour channels, all present and of one 8- or 16-bit unsigned type.
+void find_colour(const PlyElement& v, VertexLayout& l) {
+  static const char* kSets[2][3] = {{"red", "green", "blue"}, {"diffuse_red", "diffuse_green", "diffuse_blue"}};
+  for (const auto& set : kSets) {
+    int idx[3] = {find_property(v, {set[0]}), find_property(v, {set[1]}), find_property(v, {set[2]})};
+    if (idx[0] < 0 && idx[1] < 0 && idx[2] < 0) continue;
+    for (int c = 0; c < 3; ++c) {
+      if (idx[c] < 0)
+        fail_at(v.line, std::string("vertex element has colour but no '") + set[c] +
+                            "' property (properties: " + property_list(v) + ")");
+      const PlyProperty& p = v.props[static_cast<size_t>(idx[c])];
+      if (p.is_list || (p.type != Scalar::U8 && p.type != Scalar::U16))
+        fail_at(v.line, "vertex property " + quote(p.name) + " is " + (p.is_list ? "a list" : type_name(p.type)) +
+                            ": colour must be uchar (8-bit) or ushort (16-bit)");
+      if (p.type != v.props[static_cast<size_t>(idx[0])].type)
+        fail_at(v.line, "vertex properties " + quote(set[0]) + " and " + quote(p.name) +
+                            " differ in type: colour channels must share one");
+      assign(l, v, static_cast<Role>(kRed + c), idx[c]);
+    }
+    return;
+  }
+}
+
+void find_scalar(const PlyElement& v, VertexLayout& l, Role r, std::initializer_list<const char*> names) {
+  int i = find_property(v, names);
+  if (i >= 0 && v.props[static_cast<size_t>(i)].is_list)
+    fail_at(v.line, "vertex property " + quote(v.props[static_cast<size_t>(i)].name) + " is a list");
+  assign(l, v, r, i);
+}
+
+VertexLayout find_layout(const PlyElement& v, bool attributes) {
+  VertexLayout l;
+  l.role.assign(v.props.size(), -1);
   static const char* kNames[3] = {"x", "y", "z"};
   for (int a = 0; a < 3; ++a) {
     size_t i = 0;
     while (i < v.props.size() && v.props[i].name != kNames[a]) ++i;
     if (i == v.props.size()) fail_at(v.line, std::string("vertex element has no '") + kNames[a] + "' property");
     if (v.props[i].is_list) fail_at(v.line, std::string("vertex property '") + kNames[a] + "' is a list");
-    axis[i] = a;
+    assign(l, v, static_cast<Role>(a), static_cast<int>(i));
   }
-  return axis;
+  for (int r = kRed; r < kRoles; ++r) l.prop[r] = -1;
+  if (!attributes) return l;
+  find_colour(v, l);
+  find_scalar(v, l, kIntensity, {"intensity", "scalar_intensity"});
+  find_scalar(v, l, kAlpha, {"alpha", "diffuse_alpha"});
+  return l;
 }
+
+// Alpha that means "opaque" for each type: the unsigned maximum, or 1 for floats.
+double opaque_for(Scalar t) {
+  switch (t) {
+    case Scalar::U16: return 65535;
+    case Scalar::F32:
+    case Scalar::F64: return 1;
+    default: return 255;
+  }
+}
+
+// Gathers the values of the kept vertices into `out`.
+class VertexSink {
+ public:
+  VertexSink(const VertexLayout& l, PointSet& out, uint64_t reserve)
+      : l_(l), out_(out), alpha_(l.has(kAlpha) ? opaque_for(l.type[kAlpha]) : 255) {
+    out.xyz.reserve(static_cast<size_t>(reserve) * 3);
+    if (l.has(kRed)) out.colour.reserve(static_cast<size_t>(reserve) * 3);
+    if (l.has(kIntensity)) intensity_.reserve(static_cast<size_t>(reserve));
+  }
+  void add(const double v[kRoles]) {
+    if (!add_point(out_, v[kX], v[kY], v[kZ])) return;
+    if (l_.has(kRed))
+      for (int c = kRed; c <= kBlue; ++c) out_.colour.push_back(static_cast<uint16_t>(v[c]));
+    if (l_.has(kIntensity)) intensity_.push_back(v[kIntensity]);
+    if (l_.has(kAlpha)) alpha_.see(v[kAlpha]);
+  }
+  void finish() {
+    if (l_.has(kRed)) out_.colour_bits = l_.type[kRed] == Scalar::U8 ? 8 : 16;
+    if (l_.has(kIntensity)) {
+      std::string why = intensity_from_numbers(intensity_, out_);
+      if (!why.empty()) fail("vertex property 'intensity': " + why);
+    }
+    if (l_.has(kAlpha)) alpha_.finish(out_);
+  }
+
+ private:
+  const VertexLayout& l_;
+  PointSet& out_;
+  std::vector<double> intensity_;
+  AlphaCheck alpha_;
+};
 
 [[noreturn]] void fail_truncated(const PlyElement& e, uint64_t items_read) {
   if (e.name == "vertex")
@@ -196,16 +316,17 @@ void check_binary_fits(const PlyElement& e, const BinaryBody& body) {
           "element " + quote(e.name) + " item " + std::to_string(item) + ": list " + quote(prop.name) + " " + what);
 }
 
-// Walks one variable-size item; records where the x/y/z values start when
-// `axis` is given.  Fails on data ending inside the item or an absurd list count.
+// Walks one variable-size item; records where the values of each role start
+// when `layout` is given.  Fails on data ending inside the item or an absurd
+// list count.
 const uint8_t* walk_binary_item(const BinaryBody& body, const uint8_t* p, const PlyElement& e, uint64_t item,
-                                const std::vector<int>* axis, const uint8_t* xyz_at[3]) {
+                                const VertexLayout* layout, const uint8_t* at[kRoles]) {
   for (size_t i = 0; i < e.props.size(); ++i) {
     const PlyProperty& prop = e.props[i];
     size_t head = scalar_size(prop.is_list ? prop.count_type : prop.type);
     if (static_cast<uint64_t>(body.end - p) < head) fail_truncated(e, item);
     if (!prop.is_list) {
-      if (axis && (*axis)[i] >= 0) xyz_at[(*axis)[i]] = p;
+      if (layout && layout->role[i] >= 0) at[layout->role[i]] = p;
       p += head;
       continue;
     }
@@ -230,38 +351,41 @@ void skip_binary_element(BinaryBody& body, const PlyElement& e) {
   for (uint64_t i = 0; i < e.count; ++i) body.p = walk_binary_item(body, body.p, e, i, nullptr, nullptr);
 }
 
-// Fast path: every vertex has the same size, so x/y/z sit at fixed offsets.
-void read_fixed_vertices(BinaryBody& body, const PlyElement& v, const std::vector<int>& axis, PointSet& out) {
-  size_t offset[3] = {0, 0, 0}, stride = 0;
-  Scalar type[3] = {Scalar::F32, Scalar::F32, Scalar::F32};
+void load_roles(const VertexLayout& l, const uint8_t* const at[kRoles], bool big, double v[kRoles]) {
+  for (int r = 0; r < kRoles; ++r) v[r] = l.has(static_cast<Role>(r)) ? load_scalar(at[r], l.type[r], big) : 0;
+}
+
+// Fast path: every vertex has the same size, so each role sits at a fixed offset.
+void read_fixed_vertices(BinaryBody& body, const PlyElement& v, const VertexLayout& l, VertexSink& sink) {
+  size_t offset[kRoles] = {}, stride = 0;
   for (size_t i = 0; i < v.props.size(); ++i) {
-    if (axis[i] >= 0) {
-      offset[axis[i]] = stride;
-      type[axis[i]] = v.props[i].type;
-    }
+    if (l.role[i] >= 0) offset[l.role[i]] = stride;
     stride += scalar_size(v.props[i].type);
   }
-  const bool big = body.big_endian;
   for (uint64_t i = 0; i < v.count; ++i, body.p += stride) {
-    add_point(out, load_scalar(body.p + offset[0], type[0], big), load_scalar(body.p + offset[1], type[1], big),
-              load_scalar(body.p + offset[2], type[2], big));
+    const uint8_t* at[kRoles];
+    for (int r = 0; r < kRoles; ++r) at[r] = body.p + offset[r];
+    double values[kRoles];
+    load_roles(l, at, body.big_endian, values);
+    sink.add(values);
   }
 }
 
-void read_binary_vertices(BinaryBody& body, const PlyElement& v, PointSet& out) {
-  std::vector<int> axis = find_xyz(v);
+void read_binary_vertices(BinaryBody& body, const PlyElement& v, const VertexLayout& l, PointSet& out) {
   check_binary_fits(v, body);
-  out.xyz.reserve(static_cast<size_t>(v.count) * 3);  // bounded by the file size: checked above
-  if (!has_list(v)) return read_fixed_vertices(body, v, axis, out);
-  Scalar type[3];
-  for (size_t i = 0; i < v.props.size(); ++i)
-    if (axis[i] >= 0) type[axis[i]] = v.props[i].type;
-  for (uint64_t i = 0; i < v.count; ++i) {
-    const uint8_t* at[3];
-    body.p = walk_binary_item(body, body.p, v, i, &axis, at);
-    add_point(out, load_scalar(at[0], type[0], body.big_endian), load_scalar(at[1], type[1], body.big_endian),
-              load_scalar(at[2], type[2], body.big_endian));
+  VertexSink sink(l, out, v.count);  // bounded by the file size: checked above
+  if (!has_list(v)) {
+    read_fixed_vertices(body, v, l, sink);
+  } else {
+    for (uint64_t i = 0; i < v.count; ++i) {
+      const uint8_t* at[kRoles] = {};
+      body.p = walk_binary_item(body, body.p, v, i, &l, at);
+      double values[kRoles];
+      load_roles(l, at, body.big_endian, values);
+      sink.add(values);
+    }
   }
+  sink.finish();
 }
 
 // ---------------------------------------------------------------- ascii body
@@ -272,17 +396,11 @@ bool next_content_line(LineReader& lines, std::string_view& line) {
   return false;
 }
 
-std::string property_list(const PlyElement& e) {
-  std::string s;
-  for (const auto& p : e.props) s += (s.empty() ? "" : " ") + p.name;
-  return s;
-}
-
 // Walks the values of one item, which ascii PLY writers put on one line;
 // insisting on that catches a missing or extra value at its own line instead
 // of silently shifting every following vertex.
-void walk_ascii_item(std::string_view line, size_t n, const PlyElement& e, const std::vector<int>* axis,
-                     double xyz[3]) {
+void walk_ascii_item(std::string_view line, size_t n, const PlyElement& e, const VertexLayout* layout,
+                     double values[kRoles]) {
   Tokens tokens(line);
   std::string_view t;
   for (size_t i = 0; i < e.props.size(); ++i) {
@@ -296,7 +414,7 @@ void walk_ascii_item(std::string_view line, size_t n, const PlyElement& e, const
         if (!tokens.next(t))
           fail_at(n, "list " + quote(prop.name) + " declares " + std::to_string(count) + " values but the line has " +
                          std::to_string(k));
-    } else if (axis && (*axis)[i] >= 0 && !parse_double(t, xyz[(*axis)[i]])) {
+    } else if (layout && layout->role[i] >= 0 && !parse_double(t, values[layout->role[i]])) {
       fail_at(n, quote(t) + " is not a number");
     }
   }
@@ -313,16 +431,30 @@ void skip_ascii_element(LineReader& lines, const PlyElement& e) {
   }
 }
 
-void read_ascii_vertices(LineReader& lines, const PlyElement& v, PointSet& out) {
-  std::vector<int> axis = find_xyz(v);
-  reserve_points(out, v.count, lines.remaining(), 2 * v.props.size());
+// Ascii colour must be what its declared type can hold, as binary colour is by construction.
+void check_ascii_colour(const PlyElement& v, const VertexLayout& l, const double values[kRoles], size_t n) {
+  if (!l.has(kRed)) return;
+  double max = l.type[kRed] == Scalar::U8 ? 255 : 65535;
+  for (int c = kRed; c <= kBlue; ++c) {
+    double x = values[c];
+    if (!(x >= 0 && x <= max && x == std::floor(x)))
+      fail_at(n, quote(v.props[static_cast<size_t>(l.prop[c])].name) + " value " + format_number(x) + " is not a " +
+                     type_name(l.type[kRed]));
+  }
+}
+
+void read_ascii_vertices(LineReader& lines, const PlyElement& v, const VertexLayout& l, PointSet& out) {
+  uint64_t fit = lines.remaining() / (2 * v.props.size()) + 1;
+  VertexSink sink(l, out, std::min(v.count, fit));
   std::string_view line;
   for (uint64_t i = 0; i < v.count; ++i) {
     if (!next_content_line(lines, line)) fail_truncated(v, i);
-    double xyz[3];
-    walk_ascii_item(line, lines.line_number(), v, &axis, xyz);
-    add_point(out, xyz[0], xyz[1], xyz[2]);
+    double values[kRoles] = {};
+    walk_ascii_item(line, lines.line_number(), v, &l, values);
+    check_ascii_colour(v, l, values, lines.line_number());
+    sink.add(values);
   }
+  sink.finish();
 }
 
 size_t find_vertex_element(const PlyHeader& h) {
@@ -333,23 +465,23 @@ size_t find_vertex_element(const PlyHeader& h) {
 
 }  // namespace
 
-void read_ply(const uint8_t* data, size_t size, PointSet& out) {
+void read_ply(const uint8_t* data, size_t size, const ReadOptions& options, PointSet& out) {
   PlyHeader h = parse_header(data, size);
   size_t vi = find_vertex_element(h);
-  find_xyz(h.elements[vi]);  // report a missing x/y/z before any body error
+  VertexLayout layout = find_layout(h.elements[vi], options.attributes);  // header errors before body errors
   if (h.encoding == PlyEncoding::Ascii) {
     out.format = "ply-ascii";
     const char* text = reinterpret_cast<const char*>(data);
     LineReader lines(text + h.body_offset, text + size, h.body_line);
     for (size_t i = 0; i < vi; ++i) skip_ascii_element(lines, h.elements[i]);
-    read_ascii_vertices(lines, h.elements[vi], out);
+    read_ascii_vertices(lines, h.elements[vi], layout, out);
     return;
   }
   bool big = h.encoding == PlyEncoding::BigEndian;
   out.format = big ? "ply-binary_big_endian" : "ply-binary_little_endian";
   BinaryBody body{data + h.body_offset, data + size, big};
   for (size_t i = 0; i < vi; ++i) skip_binary_element(body, h.elements[i]);
-  read_binary_vertices(body, h.elements[vi], out);
+  read_binary_vertices(body, h.elements[vi], layout, out);
 }
 
 }  // namespace ptz::io::detail
