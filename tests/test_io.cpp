@@ -1138,6 +1138,8 @@ TEST_CASE("xyz: a header line names the columns, in any order and case", "[io][x
   Read shuffled = read_mem("e.txt", "# blue green red z y x\n1 2 3 4 5 6\n");
   require_points(shuffled, {6, 5, 4});
   require_colour(shuffled, {3, 2, 1}, 8);
+  require_points(read_geometry("e.txt", "# blue green red z y x\n1 2 3 4 5 6\n"), {6, 5, 4});
+  require_points(read_geometry("e.csv", "x,y,z,red,green\n1,2,3,4,5\n"), {1, 2, 3});
   Read quoted = read_mem("q.csv", "\"x\",\"y\",\"z\",\"i\"\n1,2,3,300\n");
   require_intensity(quoted, {300}, 16);
   require_error(read_mem("e.csv", "x,y,z,red,green\n1,2,3,4,5\n"), "e.csv",
@@ -1630,14 +1632,21 @@ TEST_CASE("read_points: reads the hand-written files in tests/data/io", "[io][fi
   const std::string dir = std::string(PTZ_TEST_DATA) + "/io/";
   Read cube = read_file(dir + "cube-ascii.ply");
   require_points(cube, {0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0, 0, 0, 1, 1, 0, 1, 1, 1, 1, 0, 1, 1});
+  require_colour(cube, {255, 0, 0, 0, 255, 0, 0, 0, 255, 255, 255, 0, 255, 0, 255, 0, 255, 255, 255, 255, 255, 0, 0, 0},
+                 8);
   Read pts = read_file(dir + "scan.pts");
   require_points(pts, {1.5, 2.5, 3.5, -1, -2, -3, 1000000.25, 2000000.5, 3.125});
+  require_colour(pts, {255, 0, 0, 0, 255, 0, 0, 0, 255}, 8);
+  require_intensity(pts, {845, 1148, 548}, 16);  // Leica's -1203, -900, -1500 plus 2048
   Read off = read_file(dir + "tetra.off");
   require_points(off, {0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1});
   Read pcd = read_file(dir + "organised-ascii.pcd");
   require_points(pcd, {0, 0, 1, 0.5, 0, 1, 0.5, 0.5, 1.25}, 1);
+  // 4.2108e+06 in an F field is the float whose bits PCL takes as the colour: 0x4A8080E0.
+  require_colour(pcd, {128, 128, 224, 128, 128, 224, 128, 128, 224}, 8);
   Read csv = read_file(dir + "export.csv");
   require_points(csv, {10.5, 20.25, -3, 11.5, 21.25, -4});
+  require_colour(csv, {255, 0, 0, 0, 255, 0}, 8);
 }
 
 // =============================================================== writer

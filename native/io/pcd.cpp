@@ -289,8 +289,8 @@ class PcdSink {
   AlphaCheck alpha_;
 };
 
-// An ascii packed colour: PCL writes the 32-bit word as an integer, older
-// writers the float whose bits are the word.
+// An ascii packed colour: PCL writes the 32-bit word as an integer; any other
+// number in an F field is, as PCL reads it, the float whose bits are the word.
 bool parse_colour_word(std::string_view t, const PcdField& f, uint32_t& word) {
   uint64_t u;
   if (parse_u64(t, u)) {

@@ -87,12 +87,6 @@ void keep_colour(const std::vector<double>& colour, const std::string& what, Poi
   if (!why.empty()) warn(out, what + " ignored: " + why);
 }
 
-void add_xyz_line(Tokens& tokens, size_t line, PointSet& out) {
-  double v[3];
-  parse_xyz_columns(tokens, line, v);  // further columns ignored
-  add_point(out, v[0], v[1], v[2]);
-}
-
 // Where x, y, z, intensity and colour are in the lines of a text file: named by
 // a header line (CSV exports, CloudCompare's "//X,Y,Z,R,G,B"), else guessed from
 // the number of values on the first point line.
@@ -100,6 +94,7 @@ enum TextRole { kX, kY, kZ, kI, kR, kG, kB, kRoles };
 
 struct TextColumns {
   int col[kRoles] = {0, 1, 2, -1, -1, -1, -1};
+  bool attributes = true;  // false: x y z only, whatever else the header names
   bool named = false;
   size_t names = 0;   // columns the header names
   size_t needed = 3;  // values a line must have: 1 + the highest column read
@@ -135,12 +130,14 @@ struct TextColumns {
     }
     if (found[kX] < 0 || found[kY] < 0 || found[kZ] < 0) return false;
     int channels = (found[kR] >= 0) + (found[kG] >= 0) + (found[kB] >= 0);
-    if (channels != 0 && channels != 3) fail_at(line, "the header names some colour columns but not all of r g b");
+    if (!attributes) std::fill(found + kI, found + kRoles, -1);
+    if (channels != 0 && channels != 3 && attributes)
+      fail_at(line, "the header names some colour columns but not all of r g b");
     std::copy(found, found + kRoles, col);
     named = true;
     names = static_cast<size_t>(index);
     settle_needed();
-    if (!ignored.empty()) warn(out, "columns ignored: " + quote(ignored));
+    if (!ignored.empty() && attributes) warn(out, "columns ignored: " + quote(ignored));
     return true;
   }
 
@@ -176,9 +173,9 @@ class TextValues {
     if (k < 3) fail_at(line, "expected 3 numbers (x y z) but found " + std::to_string(k));
     if (c.first_line == 0) {
       c.first_count = k, c.first_line = line;
-      if (!c.named) c.guess(k, out);
+      if (!c.named && c.attributes) c.guess(k, out);
     }
-    if (c.named && k > c.names)
+    if (c.named && c.attributes && k > c.names)
       warn(out, "lines have more values than the header names (" + std::to_string(c.names) + "): the rest ignored");
     if (k < c.needed)
       fail_at(line, std::to_string(k) + " values, but the columns read need " + std::to_string(c.needed));
@@ -239,13 +236,14 @@ void read_xyz(std::string_view text, const char* format, const ReadOptions& opti
   uint64_t point_lines = 0;
   Section section;
   TextColumns columns;
+  columns.attributes = options.attributes;
   TextValues values;
   while (lines.next(line)) {
     std::string_view s = trim(line);
     size_t n = lines.line_number();
     // A header line names the columns ("X,Y,Z,Intensity", CloudCompare's
     // "//X,Y,Z,R,G,B"); one without numbers that names no x y z is skipped.
-    bool may_name = options.attributes && point_lines == 0 && !columns.named;
+    bool may_name = point_lines == 0 && !columns.named;
     if (is_comment(s)) {
       if (may_name && !s.empty()) columns.name(s, n, out);
       continue;
@@ -263,10 +261,7 @@ void read_xyz(std::string_view text, const char* format, const ReadOptions& opti
       continue;
     }
     Tokens tokens(s, true);
-    if (options.attributes)
-      values.add(columns, tokens, n, out);
-    else
-      add_xyz_line(tokens, n, out);
+    values.add(columns, tokens, n, out);
     ++section.seen;
     ++point_lines;
   }

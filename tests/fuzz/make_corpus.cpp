@@ -14,8 +14,10 @@
 //
 // With --readers it writes the seeds of fuzz_readers.cpp instead: small files of
 // every format the tool reads (PLY ascii and binary both ways, PCD ascii, binary
-// and binary_compressed, XYZ, PTS, CSV, OBJ, OFF), each behind the byte that picks
-// its file name there, and with --models the first 4 KB of each real model.
+// and binary_compressed, XYZ, PTS, CSV, OBJ, OFF, LAS), with and without colour
+// and intensity, each behind the byte that picks its file name there, and with
+// --models the first 4 KB of each real model and the header and first points of
+// each LAS file in the models' sibling folder lidar/.
 //
 // With --roundtrip it writes the seeds of fuzz_roundtrip.cpp: its three option
 // bytes, then small clouds in each of its encodings (a plane and a sheet of int8
@@ -29,6 +31,7 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <random>
 #include <string>
@@ -260,7 +263,22 @@ Points patch(const Points& p, size_t n) {
 // ---- seeds of the readers' fuzzer ------------------------------------------------
 
 // The name index of fuzz_readers.cpp (kNames) each seed is read under.
-enum ReaderName : uint8_t { kPly = 0, kPcd, kXyz, kPts, kTxt, kCsv, kAsc, kObj, kOff, kNoExtension };
+enum ReaderName : uint8_t {
+  kPly = 0,
+  kPcd,
+  kXyz,
+  kPts,
+  kTxt,
+  kCsv,
+  kAsc,
+  kObj,
+  kOff,
+  kNoExtension,
+  kBin,
+  kStdin,
+  kLas,
+  kLaz
+};
 
 struct Bytes {
   std::string s;
@@ -288,6 +306,70 @@ std::string pcd_header(const std::string& fields, const std::string& size, const
   return "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS " + fields + "\nSIZE " + size + "\nTYPE " +
          type + "\nCOUNT" + count + "\nWIDTH " + std::to_string(width) + "\nHEIGHT " + std::to_string(height) +
          "\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " + std::to_string(width * height) + "\nDATA " + data + "\n";
+}
+
+// A small uncompressed LAS file: version 1.minor, point format `format`
+// (`format_byte` as stored, to set LAZ's compression bit), each point
+// {X, Y, Z, intensity, R, G, B} at scale 0.01.
+std::string las_file(int minor, int format, const std::vector<std::vector<int>>& points, int format_byte = -1) {
+  static const uint16_t kRecord[] = {20, 28, 26, 34, 57, 63, 30, 36, 38, 59, 67};
+  static const uint16_t kRgb[] = {0, 0, 20, 28, 0, 28, 0, 30, 30, 0, 30};
+  const uint16_t header = minor >= 4 ? 375 : minor == 3 ? 235 : 227;
+  Bytes b;
+  b.s = "LASF";
+  b.s.append(20, '\0');
+  b.le(uint8_t(1)).le(uint8_t(minor));
+  b.s.append(68, '\0');
+  b.le(header).le(uint32_t(header)).le(uint32_t(0)).le(uint8_t(format_byte >= 0 ? format_byte : format));
+  b.le(kRecord[format]).le(uint32_t(format >= 6 ? 0 : points.size()));
+  b.s.append(20, '\0');
+  for (int a = 0; a < 3; ++a) b.le(0.01);
+  for (int a = 0; a < 3; ++a) b.le(a * 100.0);
+  b.s.append(48, '\0');
+  if (minor >= 3) b.s.append(8, '\0');
+  if (minor >= 4) {
+    b.s.append(12, '\0');
+    b.le(uint64_t(points.size()));
+  }
+  b.s.resize(header, '\0');
+  for (const auto& p : points) {
+    size_t start = b.s.size();
+    b.le(int32_t(p[0])).le(int32_t(p[1])).le(int32_t(p[2])).le(uint16_t(p[3]));
+    b.s.resize(start + kRecord[format], '\0');
+    if (kRgb[format])
+      for (int c = 0; c < 3; ++c) {
+        uint16_t v = uint16_t(p[4 + c]);
+        std::memcpy(&b.s[start + kRgb[format] + 2 * c], &v, 2);
+      }
+  }
+  return b.s;
+}
+
+// The header and first points of each real LAS file beside the models, its
+// point count cut to what the seed holds.
+void lidar_seeds(const std::string& models, const std::function<void(const std::string&, const std::string&)>& put) {
+  const fs::path lidar = fs::path(models).parent_path() / "lidar";
+  std::error_code ec;
+  if (!fs::is_directory(lidar, ec)) return;
+  for (const auto& entry : fs::directory_iterator(lidar, ec)) {
+    if (entry.path().extension() != ".las") continue;
+    std::FILE* in = std::fopen(entry.path().c_str(), "rb");
+    if (!in) continue;
+    std::string head(8192, '\0');
+    head.resize(std::fread(&head[0], 1, head.size(), in));
+    std::fclose(in);
+    if (head.size() < 227 || head.compare(0, 4, "LASF") != 0) continue;
+    uint32_t offset, legacy;
+    uint16_t record;
+    std::memcpy(&offset, &head[96], 4);
+    std::memcpy(&record, &head[105], 2);
+    std::memcpy(&legacy, &head[107], 4);
+    if (offset > head.size() || record == 0) continue;
+    uint32_t fits = std::min<uint32_t>(legacy, std::min<uint32_t>(40, uint32_t((head.size() - offset) / record)));
+    std::memcpy(&head[107], &fits, 4);
+    head.resize(offset + size_t(fits) * record);
+    put(entry.path().filename().string() + ".head", head);
+  }
 }
 
 int reader_seeds(const fs::path& dir, const std::string& models) {
@@ -362,6 +444,58 @@ int reader_seeds(const fs::path& dir, const std::string& models) {
   put("colour.off", kOff, "COFF\n3 0 0\n0 0 0 255 0 0 255\n1 0 0 0 255 0 255\n0 1 0 0 0 255 255\n");
   put("sniffed", kNoExtension, "v 1 2 3\nv 4 5 6\n");
   put("sniffed-columns", kNoExtension, "1 2 3\n4 5 6\n");
+
+  // Colour and intensity in every format that has them.
+  put("colour-ascii.ply", kPly,
+      "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+      "property uchar red\nproperty uchar green\nproperty uchar blue\nproperty uchar alpha\n"
+      "property float intensity\nend_header\n0 0 0 255 0 0 255 0.5\n1.5 0 0 0 255 0 128 1\nnan 0 0 1 2 3 0 0\n");
+  {
+    Bytes b;
+    for (const auto& p : xyz)
+      b.be(p[0])
+          .be(p[1])
+          .be(p[2])
+          .be(uint16_t(p[0] * 1000))
+          .be(uint16_t(300))
+          .be(uint16_t(7))
+          .be(uint8_t(2))
+          .be(int8_t(1))
+          .be(int8_t(-1))
+          .be(uint16_t(p[1] * 100));
+    put("colour16-be.ply", kPly,
+        "ply\nformat binary_big_endian 1.0\nelement vertex 4\nproperty float x\nproperty float y\n"
+        "property float z\nproperty ushort diffuse_red\nproperty ushort diffuse_green\nproperty ushort diffuse_blue\n"
+        "property list uchar char extra\nproperty ushort intensity\nend_header\n" +
+            b.s);
+  }
+  {
+    Bytes b;
+    for (int i = 0; i < 4; ++i)
+      b.le(xyz[i][0])
+          .le(i == 1 ? NAN : xyz[i][1])
+          .le(xyz[i][2])
+          .le(uint32_t(0xFF000000u | (i * 0x102030u)))
+          .le(uint8_t(i * 60));
+    put("rgba-intensity.pcd", kPcd, pcd_header("x y z rgba intensity", "4 4 4 4 1", "F F F U U", 2, 2, "binary") + b.s);
+  }
+  put("rgb-ascii.pcd", kPcd,
+      pcd_header("x y z rgb intensity", "4 4 4 4 4", "F F F F F", 3, 1, "ascii") +
+          "0 0 0 4.2108e+06 0.25\n1.5 0 0 16711680 1\n0 2.25 0 0 0\n");
+  put("colour.xyz", kXyz, "0 0 0 255 0 0\n1.5 0 0 0 255 0\n0 2.25 0 0 0 255\n");
+  put("intensity-colour.pts", kPts, "3\n0 0 0 -2048 1 2 3\n1.5 0 0 2047 4 5 6\n0 2.25 0 0 7 8 9\n");
+  put("named.csv", kCsv, "//X,Y,Z,R,G,B,Intensity,Nx\n0,0,0,1,2,3,4,0\n1.5,0,0,5,6,7,8,1\n");
+  put("colour.obj", kObj, "v 0 0 0 1 0 0\nv 1.5 0 0 0 0.5 0\nv 0 2.25 0 0 0 1\nf 1 2 3\n");
+  put("colour.off", kOff, "CNOFF\n2 0 0\n0 0 0 0 0 1 1 0 0 0.5\n1 0 0 0 1 0 0 1 0 1\n");
+  const std::vector<std::vector<int>> lidar = {
+      {0, 0, 0, 10, 256, 512, 768}, {150, 0, 0, 20, 0, 65280, 256}, {0, 225, 0, 0, 512, 0, 0}};
+  put("format3.las", kLas, las_file(2, 3, lidar));
+  put("format0-1.0.las", kLas, las_file(0, 0, lidar));
+  put("format10-1.4.las", kLas, las_file(4, 10, lidar));
+  put("format7-1.4", kNoExtension, las_file(4, 7, lidar));
+  put("compressed.laz", kLaz, las_file(2, 3, lidar, 0x83));
+  if (!models.empty())
+    lidar_seeds(models, [&](const std::string& name, const std::string& body) { put(name, kLas, body); });
 
   if (!models.empty()) {
     for (const fs::path& path : model_paths(models)) {
