@@ -1230,6 +1230,10 @@ TEST_CASE("obj: v colours that are integers with some above 1 are read as 0..255
   require_points(bad, {1, 2, 3});
   CHECK(bad.points.colour_bits == 0);
   CHECK(warned(bad, "v line colour ignored"));
+  Read rgba = read_mem("c.obj", "v 1 2 3 1 0 0 1\n");
+  require_points(rgba, {1, 2, 3});
+  CHECK(rgba.points.colour_bits == 0);
+  CHECK(warned(rgba, "v lines with 4 values after x y z: ignored"));
 }
 
 TEST_CASE("obj: colour on some v lines but not others is an error", "[io][obj][attr]") {

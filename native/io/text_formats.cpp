@@ -293,6 +293,7 @@ void read_obj(std::string_view text, const ReadOptions& options, PointSet& out) 
     if (k != first_values && (k == 3 || first_values == 3))
       fail_at(n, "vertex has " + std::to_string(3 + k) + " values but the first (line " + std::to_string(first_line) +
                      ") has " + std::to_string(3 + first_values) + ": colour must be on every v line or none");
+    if (k == 4) warn(out, "v lines with 4 values after x y z: ignored (colour is r g b)");
     if (add_point(out, v[0], v[1], v[2]) && k == 3) colour.insert(colour.end(), rest, rest + 3);
   }
   if (first_values == 3) keep_colour(colour, "v line colour", out);
