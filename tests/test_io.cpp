@@ -1110,7 +1110,7 @@ TEST_CASE("xyz: colour fractions 0..1 become 8-bit, integers above 255 stay 16-b
   require_colour(read_mem("f.xyz", "1 2 3 65535 0 300\n"), {65535, 0, 300}, 16);
 }
 
-TEST_CASE("xyz: x y z i gives intensity; Leica's -2048..2047 is shifted to 0..4095", "[io][xyz][attr]") {
+TEST_CASE("xyz: x y z i gives intensity, and Leica's -2048..2047 is shifted to 0..4095", "[io][xyz][attr]") {
   Read plain = read_mem("i.xyz", "1 2 3 7\n4 5 6 200\n");
   require_intensity(plain, {7, 200}, 8);
   CHECK(plain.points.colour_bits == 0);
@@ -1289,7 +1289,7 @@ TEST_CASE("off: an absurd vertex count fails without a huge allocation", "[io][o
                 "vertex count 1000000000000000000 but file ends after 1 vertices");
 }
 
-TEST_CASE("off: COFF colour per vertex, integers 0..255 or fractions 0..1; opaque alpha is silent", "[io][off][attr]") {
+TEST_CASE("off: COFF colour per vertex, integers 0..255 or fractions 0..1, opaque alpha silent", "[io][off][attr]") {
   Read ints = read_mem("c.off", "COFF\n2 0 0\n1 2 3 255 0 0 255\n4 5 6 0 128 7 255\n");
   require_points(ints, {1, 2, 3, 4, 5, 6});
   require_colour(ints, {255, 0, 0, 0, 128, 7}, 8);
@@ -1415,7 +1415,7 @@ TEST_CASE("las: every point format of each version reads x y z, intensity and RG
   }
 }
 
-TEST_CASE("las: LAS 1.4 takes the 64-bit point count; counts that disagree are an error", "[io][las]") {
+TEST_CASE("las: LAS 1.4 takes the 64-bit point count, and counts that disagree are an error", "[io][las]") {
   LasSpec s;
   s.minor = 4, s.format = 6;  // legacy count 0, as 1.4 requires for formats 6-10
   require_points(read_mem("c.las", make_las(s, kLasPoints)), {1, 2, 3, -0.05, 0, 123.45});
@@ -1448,7 +1448,7 @@ TEST_CASE("las: colour that is 8-bit values times 256 or 257 is stored as those 
   CHECK(warned(by257, "times 257"));
 }
 
-TEST_CASE("las: intensity above 255 is 16-bit; intensity or colour 0 everywhere is not kept", "[io][las]") {
+TEST_CASE("las: intensity above 255 is 16-bit, and intensity or colour 0 everywhere is not kept", "[io][las]") {
   LasSpec s;
   s.minor = 4, s.format = 7;
   Read wide = read_mem("i.las", make_las(s, {{0, 0, 0, 256, 1, 2, 3}, {1, 1, 1, 65535, 4, 5, 6}}));
