@@ -3,9 +3,8 @@
 // offset; intensity and (formats 2, 3, 5, 7, 8, 10) RGB are kept.  Variable
 // length records, extra bytes, waveform packets and extended VLRs are skipped:
 // the header's offset and record length say where each point is.  Written by
-// hand: Debian has no LAS library short of PDAL, which is heavy, and liblas is
-// deprecated and gone from Debian; the part read here is a fixed header and
-// fixed records.
+// hand: bookworm packages neither PDAL (heavy in any case) nor the deprecated
+// liblas, and what is read here is one fixed header and fixed-size records.
 #include <cmath>
 #include <cstdio>
 #include <cstring>
