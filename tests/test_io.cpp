@@ -1732,11 +1732,11 @@ TEST_CASE("write_file_atomic: a failure leaves no file behind", "[io][write]") {
   std::string missing = (dir.path / "no" / "such" / "out.ply").string();
   CHECK_FALSE(write_ply_file(missing, xyz, error));
   CHECK(error.find(missing + ": cannot create: ") == 0);
-  // The target is a directory: the rename fails and the temporary is removed.
+  // The target is a directory: refused before any temporary is made.
   fs::create_directory(dir.path / "taken.ply");
   std::string taken = (dir.path / "taken.ply").string();
   CHECK_FALSE(write_ply_file(taken, xyz, error));
-  CHECK(error.find(taken + ": write failed: ") == 0);
+  CHECK(error == taken + ": is a directory");
   CHECK(dir.entries() == std::vector<std::string>{"taken.ply"});
 }
 

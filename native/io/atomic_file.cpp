@@ -1,5 +1,7 @@
 // Write to a temporary beside the target, fsync, rename: POSIX's rename replaces
-// a file atomically, so a reader sees the old file or the whole new one.
+// a file atomically, so a reader sees the old file or the whole new one.  What is
+// not a regular file is never renamed over: a character device or a FIFO is
+// written in place, a link's target replaced.
 #include "io/atomic_file.h"
 
 #include <fcntl.h>
@@ -86,19 +88,87 @@ bool write_all(int fd, const uint8_t* data, size_t size) {
   return done == size;
 }
 
-}  // namespace
+constexpr const char* dangling_link = "a link to a file that does not exist; remove it or name the file";
 
-void remove_temporaries_on_signals() {
-  for (int sig : {SIGINT, SIGTERM, SIGHUP, SIGPIPE}) std::signal(sig, on_stop_signal);
+// A character device or a FIFO (`/dev/null`, a named pipe) takes the bytes as a
+// stream: there is nothing to replace, and renaming a file over it would.
+bool stream_into(const std::string& path, const uint8_t* data, size_t size, std::string& error) {
+  const int fd = ::open(path.c_str(), O_WRONLY | O_NOCTTY | O_CLOEXEC);
+  if (fd < 0) {
+    error = path + ": cannot open: " + std::strerror(errno);
+    return false;
+  }
+  if (::isatty(fd)) {
+    ::close(fd);
+    error = path + ": refusing to write binary data to a terminal";
+    return false;
+  }
+  bool ok = write_all(fd, data, size);
+  int saved = errno;
+  if (::close(fd) != 0 && ok) ok = false, saved = errno;
+  if (!ok) error = path + ": write failed: " + std::strerror(saved);
+  return ok;
 }
 
-bool write_file_atomic(const std::string& path, const uint8_t* data, size_t size, std::string& error) {
+// The file that writing `path` replaces: `path`, or the regular file its links
+// lead to (so that the link stays a link).  A link to a device or a pipe
+// (/dev/stdout) is opened through the link.  False for a link to nothing.
+bool resolve_target(const std::string& path, std::string& target, std::string& error) {
+  struct stat s;
+  target = path;
+  if (::lstat(path.c_str(), &s) != 0 || !S_ISLNK(s.st_mode)) return true;
+  char real[PATH_MAX];
+  if (::stat(path.c_str(), &s) == 0 && !S_ISREG(s.st_mode)) return true;
+  if (::stat(path.c_str(), &s) == 0 && ::realpath(path.c_str(), real)) {
+    target = real;
+    return true;
+  }
+  error = path + ": " + dangling_link;
+  return false;
+}
+
+}  // namespace
+
+OutputKind output_kind(const std::string& path) {
+  struct stat s;
+  if (::stat(path.c_str(), &s) != 0)
+    return ::lstat(path.c_str(), &s) == 0 && S_ISLNK(s.st_mode) ? OutputKind::dangling : OutputKind::none;
+  if (S_ISREG(s.st_mode)) return OutputKind::file;
+  if (S_ISCHR(s.st_mode) || S_ISFIFO(s.st_mode)) return OutputKind::stream;
+  if (S_ISDIR(s.st_mode)) return OutputKind::directory;
+  return OutputKind::other;
+}
+
+void remove_temporaries_on_signals() {
+  for (int sig : {SIGINT, SIGTERM, SIGHUP, SIGPIPE}) {
+    // A signal the caller ignores stays ignored (nohup's SIGHUP, a shell's
+    // trap '' PIPE, SIGINT in a script's background jobs): no temporary is left
+    // behind by a signal that does not stop the run.
+    struct sigaction old {};
+    if (::sigaction(sig, nullptr, &old) == 0 && !(old.sa_flags & SA_SIGINFO) && old.sa_handler == SIG_IGN) continue;
+    std::signal(sig, on_stop_signal);
+  }
+}
+
+bool write_file_atomic(const std::string& requested, const uint8_t* data, size_t size, std::string& error) {
+  std::string path;
+  if (!resolve_target(requested, path, error)) return false;
+  switch (output_kind(path)) {
+    case OutputKind::stream: return stream_into(requested, data, size, error);
+    case OutputKind::directory: error = requested + ": is a directory"; return false;
+    case OutputKind::dangling: error = requested + ": " + dangling_link; return false;
+    case OutputKind::other:
+      error = requested + ": not a regular file, a character device or a FIFO: refusing to replace it";
+      return false;
+    case OutputKind::none:
+    case OutputKind::file: break;
+  }
   const std::string tmp = temp_template(path);
   std::vector<char> name(tmp.begin(), tmp.end());
   name.push_back('\0');
   int fd = mkstemp(name.data());
   if (fd < 0) {
-    error = path + ": cannot create: " + std::strerror(errno);
+    error = requested + ": cannot create: " + std::strerror(errno);
     return false;
   }
   const int slot = claim_temp(name.data());
@@ -113,7 +183,7 @@ bool write_file_atomic(const std::string& path, const uint8_t* data, size_t size
     if (ok) saved = errno;
     ::unlink(name.data());
     release_temp(slot);
-    error = path + ": write failed: " + std::strerror(saved);
+    error = requested + ": write failed: " + std::strerror(saved);
     return false;
   }
   release_temp(slot);
