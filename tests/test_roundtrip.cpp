@@ -7,7 +7,7 @@
 #include <set>
 #include <string>
 
-#include "encode_limits.h"  // the codec's internal tuning: kEncoderBytesPerPoint
+#include "encode_limits.h"  // the codec's internal tuning: kChunkBytesPerPoint
 #include "io/io.h"
 #include "knn.h"  // kGraphNeighbours
 #include "skip.h"
@@ -348,11 +348,37 @@ TEST_CASE("encoder: refuses empty, non-finite and out-of-range input with a mess
   o.coder = ptz::CoderChoice::automatic;
   // Too many points: refused from the count alone, before the buffer is read.
   CHECK(ptz::encode(fine.data(), size_t(UINT32_MAX), o, out).code == limit);
-  o.max_memory = 1000 * ptz::kEncoderBytesPerPoint;
+  // Too many to quantise within the memory limit: refused from the count alone too.
+  o.max_memory = 1000 * (ptz::kQuantizeBytesPerPoint + ptz::kUniqueBytesPerPoint);
   ptz::Status big = ptz::encode(fine.data(), 1001, o, out);
   CHECK(big.code == limit);
   CHECK(big.message.find("memory limit") != std::string::npos);
   CHECK(out.empty());
+}
+
+TEST_CASE("encoder: the memory limit counts distinct points and the caller's share, and says the figures",
+          "[roundtrip]") {
+  const Points grid = ptz_test::plane_grid(100, 100);  // 10,000 distinct points
+  Points copies;
+  for (int i = 0; i < 10000; ++i) copies.insert(copies.end(), {double(i % 10), 0.0, 0.0});  // 10 distinct
+  ptz::EncodeOptions o;
+  std::vector<uint8_t> out;
+  const uint64_t distinct = ptz::encoder_memory(10000, 10000, o), few = ptz::encoder_memory(10000, 10, o);
+  CHECK(few < distinct);
+  CHECK(ptz::encoder_memory(10000, 0, o) <= few);  // quantising is checked first, and is the least
+  o.max_memory = distinct - 1;
+  ptz::Status s = ptz::encode(grid.data(), 10000, o, out);
+  CHECK(s.code == ptz::StatusCode::limit_exceeded);
+  CHECK(s.message.find("needs about " + std::to_string((distinct + (1 << 20) - 1) >> 20) + " MiB") !=
+        std::string::npos);
+  CHECK(out.empty());
+  // The same count with duplicates fits: the graph and tree are of the distinct points.
+  CHECK(ptz::encode(copies.data(), 10000, o, out).ok());
+  o.max_memory = distinct;
+  CHECK(ptz::encode(grid.data(), 10000, o, out).ok());
+  // What the caller holds is counted beside the encoder's own need.
+  o.memory_in_use = 1;
+  CHECK(ptz::encode(grid.data(), 10000, o, out).code == ptz::StatusCode::limit_exceeded);
 }
 
 TEST_CASE("round trip: every model in ../shared/models, both coders", "[roundtrip][models]") {

@@ -160,11 +160,13 @@ Status encode_cloud(const double* xyz, size_t count, const EncodeOptions& opt, s
   if (std::string e = make_grid(xyz, count, opt.bits, grid); !e.empty())
     return Status::error(StatusCode::invalid_argument, e);
   UniquePoints u = unique_grid_points(xyz, count, grid);
+  if (Status s = check_encode_memory(count, u.points.size(), opt); !s.ok()) return s;
   double quantize_seconds = 0;
   lap(quantize_seconds);
   EncodeStats st;
   st.points = count;
   st.unique_points = u.points.size();
+  st.memory_estimate = encoder_memory(count, u.points.size(), opt);
   st.bits = grid.bits;
   for (int a = 0; a < 3; ++a) st.origin[a] = grid.origin[a];
   st.step = grid.step;

@@ -127,12 +127,17 @@ const char* geometry_coder_name(GeometryCoder c);  // "tree", "occupancy"
 struct EncodeOptions {
   int bits = 12;  // bits per coordinate, kMinBits..kMaxBits
   CoderChoice coder = CoderChoice::automatic;
-  // Refuse, before allocating, clouds whose encoding would need more than this
-  // many bytes (0: no limit).  The estimate is 320 bytes a point (420 at effort 2),
-  // and 8 x 2^bits bytes more for a cloud of more than chunk_points points (the
-  // table that places the cuts); a fixed part of about 0.6 MB (models, tables) is
-  // not counted.
+  // Refuse clouds whose encoding would need more than this many bytes (0: no
+  // limit), checked before quantising (28 bytes a point) and again, before the
+  // graph is built, once the distinct points are known: about 176 bytes a distinct
+  // point (236 at effort 2) for a cloud of one chunk; for more, 32 bytes a distinct
+  // point beside 160 (220) a point of each chunk encoded at once, one per thread,
+  // and 8 x 2^bits bytes for the table that places the cuts.  A fixed part of
+  // about 0.6 MB (models, tables) is not counted.
   uint64_t max_memory = 0;
+  // Bytes the caller already holds within max_memory (its copy of the points, its
+  // own fixed part), added to the estimate; the error message names the sum.
+  uint64_t memory_in_use = 0;
   // Threads the encoder may use for its candidate encodings (1: none started).
   int threads = 1;
   // 1: the paper's spanning tree on one neighbour graph.  2: four neighbour graphs
@@ -165,6 +170,9 @@ struct EncodeStats {
   // File size with each coder: 0 for one not tried on the whole file (a file of
   // several chunks tries both on its first chunk only, and the kept one on all).
   size_t axial_bytes = 0, radial_bytes = 0;
+  // The bytes EncodeOptions::max_memory was checked against: the encoder's
+  // estimate of its peak, EncodeOptions::memory_in_use included.
+  uint64_t memory_estimate = 0;
 };
 
 // Where an encoding's time went and which of effort 2's choices it kept: for
