@@ -14,6 +14,7 @@ set(PTZ_IO_SOURCES
   io/pcd.cpp
   io/ply.cpp
   io/ply_writer.cpp
+  io/read_file.cpp
   io/read_points.cpp
   io/text_formats.cpp
 )
@@ -30,7 +31,7 @@ if(NOT PTZ_SANITIZE)
   target_compile_options(ptz_huge_pages PRIVATE ${PTZ_WARNINGS})
 endif()
 
-add_executable(ptz main.cpp batch.cpp files.cpp cmd_encode.cpp cmd_decode.cpp cmd_info.cpp cmd_bench.cpp)
+add_executable(ptz main.cpp batch.cpp files.cpp memory.cpp cmd_encode.cpp cmd_decode.cpp cmd_info.cpp cmd_bench.cpp)
 if(NOT PTZ_SANITIZE)
   target_link_libraries(ptz PRIVATE ptz_huge_pages)
 endif()

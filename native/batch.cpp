@@ -7,6 +7,8 @@
 #include <thread>
 #include <utility>
 
+#include "text.h"
+
 namespace ptz::cli {
 
 namespace {
@@ -25,12 +27,15 @@ std::string shared_output(const std::vector<std::string>& outputs) {
 
 int check_batch(const std::string& directory, const std::vector<std::string>& outputs) {
   if (!directory.empty() && !is_directory(directory)) {
-    std::fprintf(stderr, "ptz: %s: not a directory\n", directory.c_str());
+    const bool missing = !file_exists(directory);
+    std::fprintf(stderr, "ptz: %s: %s\n", printable(directory).c_str(),
+                 missing ? "no such folder (-d names a folder that must exist)" : "not a folder");
     return kIoError;
   }
   // Two inputs of one name sent to one folder would overwrite each other.
   if (const std::string twice = shared_output(outputs); !twice.empty()) {
-    std::fprintf(stderr, "ptz: two inputs would both write %s; give them different names or folders\n", twice.c_str());
+    std::fprintf(stderr, "ptz: two inputs would both write %s; give them different names or folders\n",
+                 printable(twice).c_str());
     return kUsage;
   }
   return kOk;

@@ -8,12 +8,15 @@
 #include <cstdlib>
 #include <fstream>
 #include <map>
+#include <new>
 #include <sstream>
 
 #include "commands.h"
 #include "files.h"
 #include "io/io.h"
 #include "json.h"
+#include "memory.h"
+#include "text.h"
 
 namespace ptz::cli {
 namespace {
@@ -61,13 +64,15 @@ struct Row {
 };
 
 // kOk, or the exit code of the failure with its line in `err`.
-int measure(const std::string& path, const BenchArgs& a, Row& row, std::string& err) {
-  if (std::string why = unreadable(path); !why.empty()) {
-    err = why;
-    return kIoError;
-  }
+int measure(const std::string& path, const BenchArgs& a, uint64_t memory_limit, Row& row, std::string& err) {
   io::PointSet pts;
-  if (!io::read_points(path, pts, err)) return kBadInput;
+  const uint64_t readable = memory_limit > kToolBaseBytes ? memory_limit - kToolBaseBytes : 0;
+  switch (io::read_points(path, size_t(std::min<uint64_t>(readable, SIZE_MAX)), pts, err)) {
+    case io::ReadFailure::none: break;
+    case io::ReadFailure::io: return kIoError;
+    case io::ReadFailure::too_large:
+    case io::ReadFailure::refused: return kBadInput;
+  }
   if (pts.size() == 0) {
     err = path + ": no points";
     return kBadInput;
@@ -78,6 +83,9 @@ int measure(const std::string& path, const BenchArgs& a, Row& row, std::string& 
     EncodeOptions opt;
     opt.bits = a.bits;
     opt.coder = c == Coder::axial ? CoderChoice::axial : CoderChoice::radial;
+    opt.max_memory = memory_limit;
+    // The points, the tool's fixed part and the smaller file so far are held.
+    opt.memory_in_use = kToolBaseBytes + pts.xyz.capacity() * sizeof(double) + best.capacity();
     std::vector<uint8_t> out;
     EncodeStats st;
     std::vector<double> times;
@@ -110,10 +118,13 @@ int measure(const std::string& path, const BenchArgs& a, Row& row, std::string& 
     }
   }
   std::vector<double> times;
+  DecodeLimits limits;
+  const uint64_t held = kToolBaseBytes + pts.xyz.capacity() * sizeof(double) + best.size();
+  limits.max_memory = memory_limit > held ? memory_limit - held : 0;
   for (int r = 0; r < a.runs + 1; ++r) {
     Cloud cloud;
     auto t0 = Clock::now();
-    Status s = decode(best.data(), best.size(), cloud);
+    Status s = decode(best.data(), best.size(), cloud, limits);
     double t = seconds_since(t0);
     if (!s.ok()) {
       err = path + ": decode failed: " + s.message;
@@ -145,30 +156,46 @@ std::string cell(const PaperTable& paper, const std::string& model, const std::s
 int run_bench(const BenchArgs& a) {
   // Refused before the measuring, not after it (as encode and decode refuse).
   if (const std::string e = would_clobber(a.json_output, a.force); !e.empty()) {
-    std::fprintf(stderr, "ptz: %s\n", e.c_str());
+    std::fprintf(stderr, "ptz: %s\n", printable(e).c_str());
     return kIoError;
   }
   PaperTable paper;
   if (!a.paper_table.empty()) {
     // A table that cannot be read is an I/O error, as for every other input.
     if (std::string why = unreadable(a.paper_table); !why.empty()) {
-      std::fprintf(stderr, "ptz: %s\n", why.c_str());
+      std::fprintf(stderr, "ptz: %s\n", printable(why).c_str());
       return kIoError;
     }
     paper = read_paper(a.paper_table);
   }
+  if (const std::string same = output_is_input(a.inputs, {a.json_output}); !same.empty()) {
+    std::fprintf(stderr, "ptz: %s\n", printable(same).c_str());
+    return kUsage;
+  }
   std::vector<Row> rows;
   int exit = kOk;
+  const uint64_t memory_limit = memory_per_job(a.max_memory_mib, 1);
+  if (const std::string why = limit_too_small(memory_limit); !why.empty()) {
+    std::fprintf(stderr, "ptz: %s\n", why.c_str());
+    return kBadInput;
+  }
   for (const std::string& path : a.inputs) {
     Row row;
     std::string err;
-    if (int code = measure(path, a, row, err); code != kOk) {
-      std::fprintf(stderr, "ptz: %s\n", err.c_str());
+    int code;
+    try {
+      code = measure(path, a, memory_limit, row, err);
+    } catch (const std::bad_alloc&) {
+      code = kBadInput;
+      err = path + ": out of memory (lower --max-memory, or free memory)";
+    }
+    if (code != kOk) {
+      std::fprintf(stderr, "ptz: %s\n", printable(err).c_str());
       exit = std::max(exit, code);
       continue;
     }
     rows.push_back(row);
-    if (a.say.verbose) std::fprintf(stderr, "measured %s\n", path.c_str());
+    if (a.say.verbose) std::fprintf(stderr, "measured %s\n", printable(path).c_str());
   }
   std::printf(
       "Bits per point at %d bits per coordinate (file size x 8 / points); paper = Merry et al. Tables 1-2;\n"
@@ -227,7 +254,7 @@ int run_bench(const BenchArgs& a) {
     bytes.push_back('\n');
     std::string err;
     if (!write_file_atomic(a.json_output, bytes, err)) {
-      std::fprintf(stderr, "ptz: %s\n", err.c_str());
+      std::fprintf(stderr, "ptz: %s\n", printable(err).c_str());
       return kIoError;
     }
   }

@@ -4,7 +4,9 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdint>
 #include <cstdio>
+#include <new>
 #include <string>
 #include <thread>
 #include <vector>
@@ -14,6 +16,8 @@
 #include "files.h"
 #include "io/io.h"
 #include "json.h"
+#include "memory.h"
+#include "text.h"
 
 namespace ptz::cli {
 namespace {
@@ -35,7 +39,14 @@ std::string output_for(const EncodeArgs& a, const std::string& in) {
 
 // A one-line status on a terminal for a single long file ("bunny.ply: encoding...").
 void show_stage(bool on, const Job& job, const char* stage) {
-  if (on) std::fprintf(stderr, "\r\033[K%s: %s...", job.input.c_str(), stage);
+  if (on) std::fprintf(stderr, "\r\033[K%s: %s...", printable(job.input).c_str(), stage);
+}
+
+// The tool's part of the need: its fixed part and the input's points; the
+// encoder adds its own (EncodeOptions::memory_in_use).
+uint64_t tool_bytes(const io::PointSet& points) {
+  return kToolBaseBytes + points.xyz.capacity() * sizeof(double) +
+         (points.colour.capacity() + points.intensity.capacity()) * sizeof(uint16_t);
 }
 
 void encode_one(const EncodeArgs& a, uint64_t memory_limit, int candidate_threads, bool stages, Job& job) {
@@ -45,25 +56,17 @@ void encode_one(const EncodeArgs& a, uint64_t memory_limit, int candidate_thread
     job.error = std::move(e);
     return;
   }
-  if (std::string why = unreadable(job.input); !why.empty()) {
-    job.exit = kIoError;
-    job.error = why;
-    return;
-  }
   show_stage(stages, job, "reading");
   io::PointSet points;
   std::string err;
-  bool ok;
-  if (job.input == "-") {
-    std::vector<uint8_t> bytes;
-    ok = read_file("-", bytes, err) && io::read_points_from_memory("stdin", bytes.data(), bytes.size(), points, err);
-  } else {
-    ok = io::read_points(job.input, points, err);
-  }
-  if (!ok) {
-    job.exit = kBadInput;
-    job.error = err;
-    return;
+  // The file is read only if it fits beside the tool's fixed part; its points are
+  // then counted in the encoder's need.
+  const uint64_t readable = memory_limit > kToolBaseBytes ? memory_limit - kToolBaseBytes : 0;
+  switch (io::read_points(job.input, size_t(std::min<uint64_t>(readable, SIZE_MAX)), points, err)) {
+    case io::ReadFailure::none: break;
+    case io::ReadFailure::io: job.exit = kIoError, job.error = err; return;
+    case io::ReadFailure::too_large:
+    case io::ReadFailure::refused: job.exit = kBadInput, job.error = err; return;
   }
   if (points.dropped)
     job.warning = job.input + ": dropped " + std::to_string(points.dropped) +
@@ -79,15 +82,20 @@ void encode_one(const EncodeArgs& a, uint64_t memory_limit, int candidate_thread
   opt.effort = a.effort;
   opt.chunk_points = a.chunk_points;
   opt.max_memory = memory_limit;
+  opt.memory_in_use = tool_bytes(points);
   opt.threads = candidate_threads;
   std::vector<uint8_t> out;
   show_stage(stages, job, "encoding");
   Status s = encode(points.xyz.data(), points.size(), opt, out, &job.stats, &job.profile);
   if (!s.ok()) {
     job.exit = exit_code(s);
-    job.error = job.input + ": " + s.message;
+    job.error = job.input + ": " + s.message +
+                (s.code == StatusCode::limit_exceeded && s.message.find("memory") != std::string::npos
+                     ? " (--max-memory raises it)"
+                     : "");
     return;
   }
+  points = io::PointSet();  // the output is all that is left to write
   show_stage(stages, job, "writing");
   if (!write_file_atomic(job.output, out, err)) {
     job.exit = kIoError;
@@ -97,10 +105,21 @@ void encode_one(const EncodeArgs& a, uint64_t memory_limit, int candidate_thread
   job.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
+// encode_one, with memory that ran out below the limit (another process took it)
+// an error of its file rather than an abort.
+void encode_guarded(const EncodeArgs& a, uint64_t memory_limit, int candidate_threads, bool stages, Job& job) {
+  try {
+    encode_one(a, memory_limit, candidate_threads, stages, job);
+  } catch (const std::bad_alloc&) {
+    job.exit = kBadInput;
+    job.error = job.input + ": out of memory (lower -j or --max-memory, or free memory)";
+  }
+}
+
 std::string summary(const Job& j) {
   char buf[512];
   const EncodeStats& s = j.stats;
-  std::snprintf(buf, sizeof buf, "%s: %llu point%s -> %s, %.2f bpp (%s), step %.6g, %.2f s", j.input.c_str(),
+  std::snprintf(buf, sizeof buf, "%s: %llu point%s -> %s, %.2f bpp (%s), step %.6g, %.2f s", printable(j.input).c_str(),
                 (unsigned long long)s.points, s.points == 1 ? "" : "s", human_bytes(s.total_bytes).c_str(),
                 8.0 * s.total_bytes / double(s.points), coder_name(s.coder), s.step, j.seconds);
   return buf;
@@ -176,6 +195,7 @@ void json_job(Json& js, const Job& j) {
     js.field("spanning_tree", trees_kept(j));
     js.field("graph_neighbours", graphs_kept(j));
     const EncodeProfile& t = j.profile;
+    js.field("memory_estimate_bytes", s.memory_estimate);
     js.field("seconds", j.seconds);
     js.field("quantize_seconds", t.quantize_seconds);
     js.field("graph_seconds", t.graph_seconds);
@@ -212,13 +232,20 @@ int run_encode(const EncodeArgs& a) {
   std::vector<std::string> outputs;
   for (const Job& j : jobs) outputs.push_back(j.output);
   if (int bad = check_batch(a.directory, outputs); bad != kOk) return bad;
+  if (const std::string same = output_is_input(a.inputs, outputs); !same.empty()) {
+    std::fprintf(stderr, "ptz: %s\n", printable(same).c_str());
+    return kUsage;
+  }
   const unsigned threads = batch_threads(a.threads, jobs.size());
   // Jobs running side by side share 80% of the machine's memory; a cloud that
   // cannot fit fails up front with a clear message instead of thrashing.
   // Cores left over by the file-level jobs go to each file's candidate encodings.
   const int candidate_threads = int(std::max(1u, std::max(1u, std::thread::hardware_concurrency()) / threads));
-  const uint64_t physical = uint64_t(sysconf(_SC_PHYS_PAGES)) * uint64_t(sysconf(_SC_PAGESIZE));
-  const uint64_t memory_per_job = a.max_memory_mib ? a.max_memory_mib << 20 : physical / 10 * 8 / threads;
+  const uint64_t memory_limit = memory_per_job(a.max_memory_mib, threads);
+  if (const std::string why = limit_too_small(memory_limit); !why.empty()) {
+    std::fprintf(stderr, "ptz: %s\n", why.c_str());
+    return kBadInput;
+  }
   const bool terminal = !a.say.quiet && !a.say.json && isatty(STDERR_FILENO);
   const bool progress = terminal && jobs.size() > 1;  // "[3/120] encoding..." between files
   const bool stages = terminal && jobs.size() == 1;   // "name: encoding..." within one file
@@ -228,9 +255,9 @@ int run_encode(const EncodeArgs& a) {
     ++finished;
     const Job& j = jobs[i];
     if (progress || stages) std::fprintf(stderr, "\r\033[K");
-    if (!j.warning.empty() && !a.say.quiet) std::fprintf(stderr, "ptz: warning: %s\n", j.warning.c_str());
+    if (!j.warning.empty() && !a.say.quiet) std::fprintf(stderr, "ptz: warning: %s\n", printable(j.warning).c_str());
     if (j.exit != kOk)
-      std::fprintf(stderr, "ptz: %s\n", j.error.c_str());
+      std::fprintf(stderr, "ptz: %s\n", printable(j.error).c_str());
     else if (!a.say.quiet && !a.say.json) {
       std::fprintf(stderr, "%s\n", summary(j).c_str());
       if (a.say.verbose) std::fprintf(stderr, "%s\n", details(j).c_str());
@@ -238,7 +265,7 @@ int run_encode(const EncodeArgs& a) {
     if (progress && finished < jobs.size()) std::fprintf(stderr, "[%zu/%zu] encoding...", finished, jobs.size());
   };
   run_batch(
-      jobs.size(), threads, [&](size_t i) { encode_one(a, memory_per_job, candidate_threads, stages, jobs[i]); },
+      jobs.size(), threads, [&](size_t i) { encode_guarded(a, memory_limit, candidate_threads, stages, jobs[i]); },
       report);
 
   if (a.say.json) {

@@ -1,11 +1,15 @@
 // ptz info: what a .ptz file holds, from its header and a full decode (the
 // predictor mix and the exact bounding box need the points).
 #include <algorithm>
+#include <cstdint>
 #include <cstdio>
+#include <new>
 
 #include "commands.h"
 #include "files.h"
 #include "json.h"
+#include "memory.h"
+#include "text.h"
 
 namespace ptz::cli {
 namespace {
@@ -16,13 +20,21 @@ struct Info {
   double lo[3], hi[3];
 };
 
-int describe(const std::string& path, Info& info, std::string& err) {
+int describe(const std::string& path, uint64_t memory_limit, Info& info, std::string& err) {
   std::vector<uint8_t> bytes;
-  if (!read_file(path, bytes, err)) return kIoError;
+  const uint64_t readable = memory_limit > kToolBaseBytes ? memory_limit - kToolBaseBytes : 0;
+  if (int code = read_ptz_file(path, size_t(std::min<uint64_t>(readable, SIZE_MAX)), bytes, err); code != kOk)
+    return code;
   Cloud cloud;
-  Status s = decode(bytes.data(), bytes.size(), cloud, {}, &info.ds);
+  DecodeLimits limits;
+  const uint64_t held = kToolBaseBytes + bytes.size();  // the decoder gets the rest
+  limits.max_memory = memory_limit > held ? memory_limit - held : 0;
+  Status s = decode(bytes.data(), bytes.size(), cloud, limits, &info.ds);
   if (!s.ok()) {
-    err = path + ": " + s.message;
+    err = path + ": " + s.message +
+          (s.code == StatusCode::limit_exceeded && s.message.find("memory") != std::string::npos
+               ? " (--max-memory raises it)"
+               : "");
     return exit_code(s);
   }
   info.h = cloud.header;
@@ -44,7 +56,7 @@ void print_text(const std::string& path, const Info& i) {
   const double n = double(h.points);
   double pp[4];
   predictor_percent(i.ds.predictors, pp);
-  std::printf("%s\n", path.c_str());
+  std::printf("%s\n", printable(path).c_str());
   std::printf("  format       ptz version %d, %s coder, %s contexts\n", h.version, coder_name(h.coder),
               h.contexts == ContextSet::rich ? "rich" : "simple");
   std::printf("  points       %llu (%llu unique, %llu tree%s, %u chunk%s)\n", (unsigned long long)h.points,
@@ -100,12 +112,23 @@ int run_info(const InfoArgs& a) {
   int exit = kOk;
   Json js;
   if (a.say.json) js.begin_array();
+  const uint64_t memory_limit = memory_per_job(a.max_memory_mib, 1);
+  if (const std::string why = limit_too_small(memory_limit); !why.empty()) {
+    std::fprintf(stderr, "ptz: %s\n", why.c_str());
+    return kBadInput;
+  }
   for (const std::string& path : a.inputs) {
     Info info;
     std::string err;
-    int code = describe(path, info, err);
+    int code;
+    try {
+      code = describe(path, memory_limit, info, err);
+    } catch (const std::bad_alloc&) {
+      code = kBadInput;
+      err = path + ": out of memory (lower --max-memory, or free memory)";
+    }
     if (code != kOk) {
-      std::fprintf(stderr, "ptz: %s\n", err.c_str());
+      std::fprintf(stderr, "ptz: %s\n", printable(err).c_str());
       exit = std::max(exit, code);
       // In JSON a failed file keeps its place, as in encode --json.
       if (a.say.json) {

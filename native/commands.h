@@ -61,6 +61,7 @@ struct DecodeArgs {
   int threads = 0;  // files decoded in parallel; 0: one per core
   bool force = false;
   uint64_t max_points = DecodeLimits{}.max_points;
+  uint64_t max_memory_mib = 0;  // 0: as encode's
   int runs = 1;
   Verbosity say;
 };
@@ -68,6 +69,7 @@ int run_decode(const DecodeArgs& a);
 
 struct InfoArgs {
   std::vector<std::string> inputs;
+  uint64_t max_memory_mib = 0;  // 0: as encode's
   Verbosity say;
 };
 int run_info(const InfoArgs& a);
@@ -77,6 +79,7 @@ struct BenchArgs {
   std::string paper_table, json_output;
   int bits = 12;
   int runs = 5;
+  uint64_t max_memory_mib = 0;  // 0: as encode's
   bool force = false;
   Verbosity say;
 };

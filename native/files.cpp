@@ -5,13 +5,16 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <climits>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <utility>
 
 #include "io/atomic_file.h"
+#include "io/read_file.h"
 
 namespace ptz::cli {
 
@@ -38,32 +41,77 @@ std::string canonical_output(const std::string& path) {
   return joined;
 }
 
-bool read_file(const std::string& path, std::vector<uint8_t>& out, std::string& error) {
-  out.clear();
-  if (path != "-" && is_directory(path)) {
-    error = path + ": is a directory";
+int read_ptz_file(const std::string& path, size_t max_bytes, std::vector<uint8_t>& out, std::string& error) {
+  // The magic first, so that /dev/zero or a point file fails at once.
+  const auto magic = [](const uint8_t* data, size_t size, std::string& why) {
+    if (size >= 4 && std::memcmp(data, "\x89PTZ", 4) == 0) return true;
+    why = "not a .ptz file (bad magic: a .ptz file starts with the bytes 89 50 54 5A)";
     return false;
+  };
+  switch (io::read_whole_file(path, max_bytes, out, error, magic)) {
+    case io::ReadFailure::none: return kOk;
+    case io::ReadFailure::io: return kIoError;
+    case io::ReadFailure::too_large:
+    case io::ReadFailure::refused: return kBadInput;
   }
-  FILE* f = path == "-" ? stdin : std::fopen(path.c_str(), "rb");
-  if (!f) {
-    error = path + ": " + std::strerror(errno);
-    return false;
-  }
-  uint8_t buf[1 << 16];
-  size_t n;
-  while ((n = std::fread(buf, 1, sizeof buf, f)) > 0) out.insert(out.end(), buf, buf + n);
-  bool bad = std::ferror(f);
-  if (f != stdin) std::fclose(f);
-  if (bad) {
-    error = path + ": read error";
-    return false;
-  }
-  return true;
+  return kBadInput;
 }
 
 std::string would_clobber(const std::string& path, bool force) {
-  if (force || path.empty() || path == "-" || !file_exists(path)) return "";
-  return path + ": already exists (use -f to overwrite)";
+  if (path.empty() || path == "-") return "";
+  switch (io::output_kind(path)) {
+    case io::OutputKind::none: {
+      // A new file needs its folder; said now rather than after the work.
+      const size_t slash = path.find_last_of('/');
+      const std::string dir = slash == std::string::npos ? "." : slash == 0 ? "/" : path.substr(0, slash);
+      if (!is_directory(dir)) return path + ": cannot create: no such folder " + dir;
+      if (::access(dir.c_str(), W_OK | X_OK) != 0) return path + ": cannot create: " + std::strerror(errno);
+      return "";
+    }
+    case io::OutputKind::stream: return "";  // a device or a FIFO is written into, not replaced
+    case io::OutputKind::file: return force ? "" : path + ": already exists (use -f to overwrite)";
+    case io::OutputKind::directory: return path + ": is a directory";
+    case io::OutputKind::dangling: return path + ": a link to a file that does not exist; remove it or name the file";
+    case io::OutputKind::other: return path + ": not a regular file, a character device or a FIFO";
+  }
+  return "";
+}
+
+namespace {
+// The device and inode of a regular file ("-": standard input or output, as `fd`).
+bool regular_file_id(const std::string& path, int fd, dev_t& dev, ino_t& ino) {
+  struct stat s;
+  if ((path == "-" ? ::fstat(fd, &s) : ::stat(path.c_str(), &s)) != 0 || !S_ISREG(s.st_mode)) return false;
+  dev = s.st_dev;
+  ino = s.st_ino;
+  return true;
+}
+}  // namespace
+
+std::string output_is_input(const std::vector<std::string>& inputs, const std::vector<std::string>& outputs) {
+  std::vector<std::pair<std::pair<dev_t, ino_t>, std::string>> named;
+  for (const std::string& in : inputs) {
+    dev_t d;
+    ino_t i;
+    if (regular_file_id(in, STDIN_FILENO, d, i)) named.push_back({{d, i}, in == "-" ? "standard input" : in});
+  }
+  std::sort(named.begin(), named.end());
+  for (const std::string& out : outputs) {
+    dev_t d;
+    ino_t i;
+    if (out.empty() || !regular_file_id(out, STDOUT_FILENO, d, i)) continue;
+    auto same = std::lower_bound(named.begin(), named.end(), std::make_pair(std::make_pair(d, i), std::string()));
+    if (same != named.end() && same->first == std::make_pair(d, i))
+      return (out == "-" ? std::string("standard output") : out) + " is the input " + same->second +
+             ": writing it would replace what is being read; choose another output";
+  }
+  return "";
+}
+
+bool flush_standard_output(std::string& error) {
+  if (std::fflush(stdout) == 0 && !std::ferror(stdout)) return true;
+  error = std::string("write error on standard output: ") + std::strerror(errno);
+  return false;
 }
 
 // Said by the commands' early check and by write_file_atomic, which keeps its own
@@ -83,7 +131,7 @@ bool write_file_atomic(const std::string& path, const std::vector<uint8_t>& data
       return false;
     }
     if (std::fwrite(data.data(), 1, data.size(), stdout) != data.size() || std::fflush(stdout) != 0) {
-      error = "write error on standard output";
+      error = std::string("write error on standard output: ") + std::strerror(errno);
       return false;
     }
     return true;

@@ -11,8 +11,10 @@ namespace ptz::cli {
 // Exit codes (documented in README.md).
 enum Exit : int { kOk = 0, kUsage = 1, kBadInput = 2, kIoError = 3 };
 
-// Reads a whole file ("-" = standard input).  False with a one-line reason.
-bool read_file(const std::string& path, std::vector<uint8_t>& out, std::string& error);
+// Reads a whole .ptz file ("-" = standard input) of at most max_bytes (a stream:
+// half, io/read_file.h).  kOk; kIoError when it cannot be read; kBadInput when it is
+// larger or does not start with the .ptz magic (found before the rest is read).
+int read_ptz_file(const std::string& path, size_t max_bytes, std::vector<uint8_t>& out, std::string& error);
 
 // Writes through io::write_file_atomic, so a failed or interrupted run never leaves a
 // truncated file or clobbers a good one.  "-" writes to standard output (refused when
@@ -24,8 +26,19 @@ bool write_file_atomic(const std::string& path, const std::vector<uint8_t>& data
 bool refuse_binary_on_terminal();
 
 // Why writing `path` is refused before any work ("" if it is not): the file exists
-// and -f was not given.  "" (no output) and "-" (standard output) never are.
+// and -f was not given, or it is a folder, a block device or a socket.  "" (no
+// output), "-" (standard output), a character device and a FIFO never are: they
+// are written into, not replaced.
 std::string would_clobber(const std::string& path, bool force);
+
+// Why the outputs cannot be written ("" if they can): one is the same file as an
+// input (the same device and inode, under any name or link; "-" as standard input
+// or output), which writing would replace while it is read.
+std::string output_is_input(const std::vector<std::string>& inputs, const std::vector<std::string>& outputs);
+
+// Flushes standard output: false, with why, when what was printed did not all get
+// there (a full disk, /dev/full, a closed pipe), which is exit 3.
+bool flush_standard_output(std::string& error);
 
 // Why `path` cannot be read as an input file ("" if it can): missing, a directory,
 // no permission.  Checked before reading so that such a file is an I/O error (exit 3).

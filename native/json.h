@@ -6,6 +6,8 @@
 #include <cstdlib>
 #include <string>
 
+#include "text.h"
+
 namespace ptz::cli {
 
 class Json {
@@ -86,18 +88,32 @@ class Json {
     if (!first_) s_ += ',';
     first_ = false;
   }
+  // JSON strings are Unicode: control characters are written as \u escapes, and a
+  // byte that is not UTF-8 (a file name in another encoding) as \udcNN, as
+  // Python's surrogateescape does, so that the name can be told apart and recovered.
   void quote(const std::string& v) {
     s_ += '"';
-    for (unsigned char c : v) {
-      if (c == '"' || c == '\\') {
-        s_ += '\\';
-        s_ += char(c);
-      } else if (c < 0x20) {
-        char b[8];
-        std::snprintf(b, sizeof b, "\\u%04x", c);
+    const auto* p = reinterpret_cast<const unsigned char*>(v.data());
+    for (size_t i = 0; i < v.size();) {
+      const size_t len = utf8_sequence(p + i, v.size() - i);
+      const uint32_t cp = len == 2 ? ((p[i] & 0x1Fu) << 6) | (p[i + 1] & 0x3Fu) : p[i];
+      char b[8];
+      if (len == 0) {
+        std::snprintf(b, sizeof b, "\\udc%02x", p[i]);
         s_ += b;
-      } else
-        s_ += char(c);
+        ++i;
+        continue;
+      }
+      if (len <= 2 && is_control(cp)) {
+        std::snprintf(b, sizeof b, "\\u%04x", unsigned(cp));
+        s_ += b;
+      } else if (p[i] == '"' || p[i] == '\\') {
+        s_ += '\\';
+        s_ += char(p[i]);
+      } else {
+        s_.append(v, i, len);
+      }
+      i += len;
     }
     s_ += '"';
   }

@@ -12,6 +12,7 @@ set(PTZ_TEST_SOURCES
   ${CMAKE_CURRENT_SOURCE_DIR}/test_api_limits.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/test_chunks.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/test_cli.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/test_cli_citizen.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/test_container.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/test_corrections.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/test_edge_graph.cpp
@@ -70,6 +71,9 @@ target_compile_definitions(ptz_tests PRIVATE
   PTZ_FUZZ_REGRESSIONS="${CMAKE_CURRENT_SOURCE_DIR}/fuzz/regressions"
   PTZ_WARMUP_STREAMS="${CMAKE_SOURCE_DIR}/wasm/warmup")
 add_dependencies(ptz_tests ptz)
+if(PTZ_SANITIZE)
+  target_compile_definitions(ptz_tests PRIVATE PTZ_SANITIZED=1)  # no address-space caps under them
+endif()
 
 # The tool's allocator (native/huge_pages.cpp), in a test executable of its own
 # that links it; the tool itself runs on it in test_cli.cpp.

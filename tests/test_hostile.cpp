@@ -98,7 +98,7 @@ TEST_CASE("decoder: the memory limit counts the output's growth where it cannot 
   limits.max_memory = need - 1;
   const ptz::Status over = ptz::decode(f.data(), f.size(), c, limits);
   CHECK(over.code == ptz::StatusCode::limit_exceeded);
-  CHECK(over.message == "decoding would need more memory than the limit");
+  CHECK(over.message.find("for the memory limit") != std::string::npos);
   limits.max_memory = need + 64 * 64;  // and the walk's first frames
   REQUIRE(ptz::decode(f.data(), f.size(), c, limits).ok());
   CHECK(c.size() == 200000);
@@ -244,7 +244,7 @@ TEST_CASE("decoder: the memory limit holds the output up front and the walk's fr
     limits.max_memory = output - 1;  // not even the output
     ptz::Status s = ptz::decode(f.data(), f.size(), c, limits);
     CHECK_FALSE(s.ok());
-    CHECK(s.message == "decoding would need more memory than the limit");
+    CHECK(s.message.find("for the memory limit") != std::string::npos);
     // The output and frames for 3/8 of the vertices: enough for the sheet (its stack,
     // grown by doubling, reaches 2,048 frames, and holds 1,024 + 2,048 while it
     // moves), not for the line (3,001 frames, 2,048 + 3,001 while they move).
@@ -252,7 +252,7 @@ TEST_CASE("decoder: the memory limit holds the output up front and the walk's fr
     s = ptz::decode(f.data(), f.size(), c, limits);
     if (p == &line) {
       CHECK_FALSE(s.ok());
-      CHECK(s.message == "decoding would need more memory than the limit");
+      CHECK(s.message.find("for the memory limit") != std::string::npos);
       CHECK(c.q.empty());
     } else {
       CHECK(s.ok());

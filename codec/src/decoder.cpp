@@ -20,6 +20,11 @@
 namespace ptz {
 namespace {
 
+// "35 MiB", rounded up, so that a need never reads as the limit.
+std::string mebibytes(uint64_t bytes) {
+  return std::to_string(bytes / (uint64_t(1) << 20) + (bytes % (uint64_t(1) << 20) != 0)) + " MiB";
+}
+
 struct Frame {
   Vec3i pos, edge;
   Vec3d normal;
@@ -183,7 +188,9 @@ class ChunkDecoder {
         // is a single path: real trees are far shallower).
         // While the frames move, the old and the new array are both there.
         if (stack_.size() + grown > stack_frames_)
-          return Status::error(StatusCode::limit_exceeded, "decoding would need more memory than the limit");
+          return Status::error(StatusCode::limit_exceeded,
+                               "too deep a tree for the memory limit: its walk needs more than " +
+                                   std::to_string(stack_frames_ * sizeof(Frame) >> 20) + " MiB");
         stack_.reserve(grown);  // exactly that many (resize alone may take twice the old size)
         stack_.resize(grown);
         frames = stack_.data();
@@ -368,7 +375,11 @@ Status decode_range(const uint8_t* data, size_t size, const FileLayout& layout, 
   const uint64_t copies = plausible < points ? 2 : 1;
   if (points > limits.max_memory / 12 / copies ||
       points * 12 * copies + 3 * unique > limits.max_memory)  // unique <= points
-    return Status::error(StatusCode::limit_exceeded, "decoding would need more memory than the limit");
+    return Status::error(StatusCode::limit_exceeded,
+                         "too many points for the memory limit: decoding " + std::to_string(points) +
+                             " points needs about " +
+                             mebibytes(points > UINT64_MAX / 36 ? UINT64_MAX : points * 12 * copies + 3 * unique) +
+                             ", the limit is " + mebibytes(limits.max_memory));
   const uint64_t output = points * 12 * copies + 3 * unique;
   q.reserve(size_t(plausible) * 3);
   if (Status s = decode_chunks(layout, data, first, count, points, unique, output, limits, q, stats); !s.ok()) return s;

@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include "io/read_file.h"
+
 namespace ptz::io {
 
 // The valid points of a file and their attributes.  Each attribute is a flat
@@ -44,6 +46,14 @@ struct ReadOptions {
 // with a one-line reason in `error` (e.g. "bunny.ply: line 12: vertex count 35947 but file ends
 // after 100 vertices").
 bool read_points(const std::string& path, PointSet& out, std::string& error, const ReadOptions& options = {});
+
+// The same with a cap on the file's bytes ("-": standard input), and the kind of
+// failure: io (the file cannot be read), too_large (past the cap, io/read_file.h),
+// refused (not a point file, or a malformed one).  A file whose first 4096 bytes
+// name no format, are a .ptz file or put NUL bytes in a text format is refused
+// before the rest is read.
+ReadFailure read_points(const std::string& path, size_t max_bytes, PointSet& out, std::string& error,
+                        const ReadOptions& options = {});
 
 // Same from memory (for tests and for stdin): `name` is used for messages and extension fallback.
 bool read_points_from_memory(const std::string& name, const uint8_t* data, size_t size, PointSet& out,

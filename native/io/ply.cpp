@@ -475,6 +475,13 @@ void read_ply(const uint8_t* data, size_t size, const ReadOptions& options, Poin
     LineReader lines(text + h.body_offset, text + size, h.body_line);
     for (size_t i = 0; i < vi; ++i) skip_ascii_element(lines, h.elements[i]);
     read_ascii_vertices(lines, h.elements[vi], layout, out);
+    // More lines than the header's counts: the counts are wrong, and points would
+    // be lost without a word.
+    for (size_t i = vi + 1; i < h.elements.size(); ++i) skip_ascii_element(lines, h.elements[i]);
+    std::string_view extra;
+    if (next_content_line(lines, extra))
+      fail_at(lines.line_number(), "more lines than the header's element counts say (vertex count " +
+                                       std::to_string(h.elements[vi].count) + "): is the count wrong?");
     return;
   }
   bool big = h.encoding == PlyEncoding::BigEndian;

@@ -12,12 +12,17 @@
 #include "io/detect.h"
 #include "io/io.h"
 #include "io/parse_util.h"
+#include "io/read_file.h"
 #include "io/readers.h"
 
 namespace ptz::io {
 namespace {
 
 using namespace detail;
+
+constexpr const char* kUnknownFormat =
+    "unknown format: content is not PLY, LAS, PCD or OFF and the name has no known extension "
+    "(.ply .pcd .las .off .obj .xyz .pts .txt .csv .asc)";
 
 void read_any(const std::string& name, const uint8_t* data, size_t size, const ReadOptions& options, PointSet& out) {
   if (size >= 3 && std::memcmp(data, "\xEF\xBB\xBF", 3) == 0) data += 3, size -= 3;  // UTF-8 BOM from Windows editors
@@ -32,49 +37,28 @@ void read_any(const std::string& name, const uint8_t* data, size_t size, const R
     case Format::Pts: return read_xyz(text, "pts", options, out);
     case Format::Unknown: break;
   }
-  fail(
-      "unknown format: content is not PLY, LAS, PCD or OFF and the name has no known extension "
-      "(.ply .pcd .las .off .obj .xyz .pts .txt .csv .asc)");
+  fail(kUnknownFormat);
 }
 
-using File = std::unique_ptr<FILE, int (*)(FILE*)>;
-
-// One fread for a regular file (its size is known); a loop for pipes and
-// devices, and for a file that grew since it was measured.
-bool load_file(const std::string& path, std::vector<uint8_t>& bytes, std::string& error) {
-  std::error_code ec;
-  auto status = std::filesystem::status(path, ec);
-  if (ec || !std::filesystem::exists(status)) {
-    error = path + ": " + (ec ? ec.message() : std::string("no such file"));
+// The first bytes of a point file, before the rest is read: a format must be
+// recognisable from them (detect_format looks no further), and a text format must
+// not hold NUL bytes, so that /dev/zero or a binary file under a text name fails at
+// once instead of after a long read.
+bool check_start(const std::string& name, const uint8_t* data, size_t size, std::string& error) {
+  if (size >= 4 && std::memcmp(data, "\x89PTZ", 4) == 0) {
+    error = "a .ptz file, not a point file (ptz decode turns it into PLY)";
     return false;
   }
-  if (std::filesystem::is_directory(status)) {
-    error = path + ": is a directory";
+  const uint8_t* text = data;
+  if (size >= 3 && std::memcmp(data, "\xEF\xBB\xBF", 3) == 0) text += 3, size -= 3;
+  const Format f = detect_format(name, std::string_view(reinterpret_cast<const char*>(text), size));
+  if (f == Format::Unknown) {
+    error = kUnknownFormat;
     return false;
   }
-  File f(std::fopen(path.c_str(), "rb"), &std::fclose);
-  if (!f) {
-    error = path + ": cannot open: " + std::strerror(errno);
-    return false;
-  }
-  size_t expected = 0;
-  if (std::filesystem::is_regular_file(status)) {
-    uintmax_t s = std::filesystem::file_size(path, ec);
-    if (!ec) expected = static_cast<size_t>(s);
-  }
-  bytes.resize(expected);
-  size_t got = expected ? std::fread(bytes.data(), 1, expected, f.get()) : 0;
-  bytes.resize(got);
-  constexpr size_t kChunk = size_t(1) << 20;
-  for (bool more = got == expected; more;) {
-    size_t old = bytes.size();
-    bytes.resize(old + kChunk);
-    size_t n = std::fread(bytes.data() + old, 1, kChunk, f.get());
-    bytes.resize(old + n);
-    more = n == kChunk;
-  }
-  if (std::ferror(f.get())) {
-    error = path + ": read error: " + std::strerror(errno);
+  if ((f == Format::Xyz || f == Format::Pts || f == Format::Obj || f == Format::Off) &&
+      std::memchr(text, 0, size) != nullptr) {
+    error = "binary data (a NUL byte) in what should be a text file";
     return false;
   }
   return true;
@@ -105,17 +89,21 @@ bool read_points_from_memory(const std::string& name, const uint8_t* data, size_
   return false;
 }
 
-bool read_points(const std::string& path, PointSet& out, std::string& error, const ReadOptions& options) {
+ReadFailure read_points(const std::string& path, size_t max_bytes, PointSet& out, std::string& error,
+                        const ReadOptions& options) {
   out = PointSet();
-  error.clear();
   std::vector<uint8_t> bytes;
-  try {
-    if (!load_file(path, bytes, error)) return false;
-  } catch (const std::exception& e) {  // bad_alloc on a file larger than memory, filesystem errors
-    error = path + ": cannot read: " + e.what();
-    return false;
-  }
-  return read_points_from_memory(path, bytes.data(), bytes.size(), out, error, options);
+  const std::string name = path == "-" ? "stdin" : path;
+  const ReadFailure r = read_whole_file(path, max_bytes, bytes, error, [&](const uint8_t* d, size_t n, std::string& e) {
+    return check_start(name, d, n, e);
+  });
+  if (r != ReadFailure::none) return r;
+  return read_points_from_memory(name, bytes.data(), bytes.size(), out, error, options) ? ReadFailure::none
+                                                                                        : ReadFailure::refused;
+}
+
+bool read_points(const std::string& path, PointSet& out, std::string& error, const ReadOptions& options) {
+  return read_points(path, SIZE_MAX, out, error, options) == ReadFailure::none;
 }
 
 namespace {

@@ -349,6 +349,13 @@ void read_off(std::string_view text, const ReadOptions& options, PointSet& out) 
     colour.insert(colour.end(), rest + normal, rest + normal + 3);
     if (channels == 4) alpha.see(rest[normal + 3] > 1 ? rest[normal + 3] / 255 : rest[normal + 3]);
   }
+  // The faces follow; more lines than those are vertices the count leaves out.
+  uint64_t faces;
+  if (counts.next(t) && parse_u64(t, faces))
+    for (uint64_t i = 0; next_off_line(lines, line); ++i)
+      if (i == faces)
+        fail_at(lines.line_number(), "more lines than the " + std::to_string(vertices) + " vertices and " +
+                                         std::to_string(faces) + " faces the counts line says: is a count wrong?");
   if (!coloured) return;
   keep_colour(colour, "vertex colour", out);
   if (out.colour_bits) alpha.finish(out);
