@@ -47,6 +47,12 @@ target_link_options(ptz_wasm PRIVATE
   "SHELL:-s MODULARIZE=1"
   "SHELL:-s EXPORT_NAME=PTZModule"
   "SHELL:-s ALLOW_MEMORY_GROWTH=1"
+  # 2 GiB, the most wasm32 memory can grow to with signed pointers in the glue
+  # (every browser takes it); bindings.cpp refuses a file that does not fit in what
+  # is left.  malloc returns null past it instead of aborting, so that a file too
+  # large is an error and the module stays usable.
+  "SHELL:-s MAXIMUM_MEMORY=2147483648"
+  "SHELL:-s ABORTING_MALLOC=0"
   "SHELL:-s ENVIRONMENT=web,worker,node"
   "SHELL:-s FILESYSTEM=0"
   "SHELL:--post-js ${CMAKE_CURRENT_SOURCE_DIR}/post.js")

@@ -10,12 +10,17 @@
 //   release()              frees the buffers the views alias
 //   warmUp()               decodes the built-in warm-up scan (see below); returns the points decoded
 //   version()              the library's version ("1.0.0"), ptz::version()
-//   heapBytes()
+//   heapBytes()            the wasm memory's size now; maxHeapBytes() the most it may grow to
 //
-// `bytes` is a Uint8Array (embind copies it into wasm memory).  Failures come back
-// as {error: message, code}, code a ptz::StatusCode's name ("corrupt",
-// "unsupported", "limit_exceeded", "invalid_argument", ...); nothing here throws.  The returned typed arrays are views
-// of wasm memory: valid until the next call into this module; copy them (slice) first.
+// `bytes` is a Uint8Array (or another typed array, a DataView, an ArrayBuffer),
+// copied once into wasm memory and freed before the call returns.  Failures come
+// back as {error: message, code}, code a ptz::StatusCode's name ("corrupt",
+// "unsupported", "limit_exceeded", "invalid_argument", ...); nothing here throws or
+// aborts, and the module stays usable after any of them: a file too large for the
+// memory the module may grow to (MAXIMUM_MEMORY, wasm/CMakeLists.txt) is refused
+// as limit_exceeded before it is copied, and the decoder's limits are what that
+// memory has left.  The returned typed arrays are views of wasm memory: valid until
+// the next call into this module; copy them (slice) first.
 #include <emscripten/bind.h>
 #include <emscripten/heap.h>
 #include <emscripten/val.h>
@@ -24,7 +29,11 @@
 
 #include "warmup_streams.h"  // kWarmupAxial, kWarmupRadial, kWarmupPoints (wasm/warmup-streams.mjs)
 
+#include <malloc.h>
+#include <unistd.h>
+
 #include <cstdint>
+#include <cstdlib>
 #include <string>
 #include <vector>
 
@@ -35,8 +44,31 @@ namespace {
 ptz::Cloud g_cloud;              // quantised points of the last decode
 std::vector<float> g_positions;  // float positions of the last decode(), relative to the origin
 
-// wasm32 with memory growth tops out at 2 GiB; leave room for the input copy and the JS side.
-constexpr uint64_t kWasmMaxMemory = uint64_t(1400) << 20;
+// Kept free beside what the limits count: the decoder's per-chunk coder state, the
+// radial coder's tables (about 3.6 MB), the stack, embind's objects.
+constexpr uint64_t kReserve = uint64_t(16) << 20;
+
+// "35 MiB", rounded up.
+std::string mib(uint64_t bytes) { return std::to_string((bytes + (uint64_t(1) << 20) - 1) >> 20) + " MiB"; }
+
+// Bytes that can still be allocated: the most the memory may grow to, less what
+// the allocator holds now, less the reserve.
+uint64_t memory_left() {
+  const uint64_t in_use = uint64_t(mallinfo().uordblks) + uint64_t(uintptr_t(sbrk(0)) - uint64_t(mallinfo().arena));
+  const uint64_t max = emscripten_get_heap_max();
+  return max > in_use + kReserve ? max - in_use - kReserve : 0;
+}
+
+// The file's bytes, copied once from JavaScript into wasm memory (embind's
+// std::string would copy them twice), freed when it goes.
+struct Input {
+  uint8_t* data = nullptr;
+  size_t size = 0;
+  Input() = default;
+  Input(const Input&) = delete;
+  Input& operator=(const Input&) = delete;
+  ~Input() { std::free(data); }
+};
 
 template <class T>
 void free_vector(std::vector<T>& v) {
@@ -55,6 +87,38 @@ val error_object(const ptz::Status& status) {
   o.set("error", status.message.empty() ? std::string("unknown error") : status.message);
   o.set("code", std::string(ptz::status_code_name(status.code)));
   return o;
+}
+
+val error_object(ptz::StatusCode code, const std::string& message) {
+  return error_object(ptz::Status::error(code, message));
+}
+
+// Copies `bytes` into `in`; false with an {error} object in `out` when they are not
+// bytes or do not fit.
+bool take_input(const val& bytes, Input& in, val& out) {
+  const val array_buffer = val::global("ArrayBuffer"), u8 = val::global("Uint8Array");
+  val view = val::undefined();
+  if (bytes.instanceof (array_buffer))
+    view = u8.new_(bytes);  // a view of it, no copy
+  else if (array_buffer.call<bool>("isView", bytes))
+    view = u8.new_(bytes["buffer"], bytes["byteOffset"], bytes["byteLength"]);
+  else {
+    release();
+    out = error_object(ptz::StatusCode::invalid_argument, "expects the file's bytes as a Uint8Array or an ArrayBuffer");
+    return false;
+  }
+  release();  // the last decode's buffers first: their memory can take this file
+  const double n = view["length"].as<double>();
+  const uint64_t left = memory_left();
+  if (n > double(left) || !(in.data = static_cast<uint8_t*>(std::malloc(n > 0 ? size_t(n) : 1)))) {
+    out = error_object(ptz::StatusCode::limit_exceeded,
+                       "a file of " + mib(uint64_t(n)) + " does not fit in the decoder's memory: it may grow to " +
+                           mib(emscripten_get_heap_max()) + ", of which " + mib(left) + " are free");
+    return false;
+  }
+  in.size = size_t(n);
+  val(emscripten::typed_memory_view(in.size, in.data)).call<void>("set", view);
+  return true;
 }
 
 val triple(double x, double y, double z) {
@@ -84,17 +148,19 @@ val header_object(const ptz::Header& h) {
 
 // Decodes into g_cloud (every chunk, or chunks [first, first + count) when `range`)
 // and describes the result; on failure returns an {error} object.
-bool decode_into_cloud(const std::string& bytes, val& out, bool for_float, bool range = false, uint32_t first = 0,
+bool decode_into_cloud(const val& bytes, val& out, bool for_float, bool range = false, uint32_t first = 0,
                        uint32_t count = 0) {
-  release();
+  Input in;
+  if (!take_input(bytes, in, out)) return false;
   ptz::DecodeLimits limits;
-  // decode() keeps q (12 bytes a point); decode() for floats adds 12 more a point.
-  limits.max_memory = for_float ? kWasmMaxMemory / 2 : kWasmMaxMemory;
+  // What the memory has left beside the file: decode() keeps q (12 bytes a point),
+  // and decode() for floats adds 12 more a point.
+  const uint64_t left = memory_left();
+  limits.max_memory = for_float ? left / 2 : left;
   limits.max_points = limits.max_memory / 12;
   ptz::DecodeStats stats;
-  const auto* data = reinterpret_cast<const uint8_t*>(bytes.data());
-  const ptz::Status status = range ? ptz::decode_chunks(data, bytes.size(), first, count, g_cloud, limits, &stats)
-                                   : ptz::decode(data, bytes.size(), g_cloud, limits, &stats);
+  const ptz::Status status = range ? ptz::decode_chunks(in.data, in.size, first, count, g_cloud, limits, &stats)
+                                   : ptz::decode(in.data, in.size, g_cloud, limits, &stats);
   if (!status.ok()) {
     release();
     out = error_object(status);
@@ -140,13 +206,13 @@ void hand_out_positions(val& out) {
   out.set("positions", val(emscripten::typed_memory_view(g_positions.size(), g_positions.data())));
 }
 
-val decode(const std::string& bytes) {
+val decode(const val& bytes) {
   val out = val::undefined();
   if (decode_into_cloud(bytes, out, true)) hand_out_positions(out);
   return out;
 }
 
-val decodeQuantized(const std::string& bytes) {
+val decodeQuantized(const val& bytes) {
   val out = val::undefined();
   if (decode_into_cloud(bytes, out, false))
     out.set("grid", val(emscripten::typed_memory_view(g_cloud.q.size(), g_cloud.q.data())));
@@ -168,14 +234,14 @@ bool chunk_range(double first, double n, uint32_t& f, uint32_t& c, val& out) {
   return true;
 }
 
-val decodeChunks(const std::string& bytes, double first, double n) {
+val decodeChunks(const val& bytes, double first, double n) {
   val out = val::undefined();
   uint32_t f, c;
   if (chunk_range(first, n, f, c, out) && decode_into_cloud(bytes, out, true, true, f, c)) hand_out_positions(out);
   return out;
 }
 
-val decodeQuantizedChunks(const std::string& bytes, double first, double n) {
+val decodeQuantizedChunks(const val& bytes, double first, double n) {
   val out = val::undefined();
   uint32_t f, c;
   if (chunk_range(first, n, f, c, out) && decode_into_cloud(bytes, out, false, true, f, c))
@@ -183,9 +249,12 @@ val decodeQuantizedChunks(const std::string& bytes, double first, double n) {
   return out;
 }
 
-val readHeader(const std::string& bytes) {
+val readHeader(const val& bytes) {
+  Input in;
+  val out = val::undefined();
+  if (!take_input(bytes, in, out)) return out;
   ptz::Header h;
-  const ptz::Status status = ptz::read_header(reinterpret_cast<const uint8_t*>(bytes.data()), bytes.size(), h);
+  const ptz::Status status = ptz::read_header(in.data, in.size, h);
   if (!status.ok()) return error_object(status);
   return header_object(h);
 }
@@ -217,6 +286,7 @@ double warm_up() {
 std::string version() { return ptz::version(); }
 
 double heapBytes() { return double(emscripten_get_heap_size()); }
+double maxHeapBytes() { return double(emscripten_get_heap_max()); }
 
 }  // namespace
 
@@ -230,4 +300,5 @@ EMSCRIPTEN_BINDINGS(ptz) {
   emscripten::function("warmUp", &warm_up);
   emscripten::function("version", &version);
   emscripten::function("heapBytes", &heapBytes);
+  emscripten::function("maxHeapBytes", &maxHeapBytes);
 }

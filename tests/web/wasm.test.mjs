@@ -22,7 +22,7 @@ const largest = () => files.reduce((a, b) => (fs.statSync(a).size >= fs.statSync
 
 test('version() and the exported functions', () => {
   assert.match(m.version(), /^\d+\.\d+\.\d+/);
-  for (const f of ['decode', 'decodeOrThrow', 'decodeQuantized', 'readHeader', 'release', 'warmUp', 'version', 'heapBytes']) {
+  for (const f of ['decode', 'decodeOrThrow', 'decodeQuantized', 'readHeader', 'release', 'warmUp', 'version', 'heapBytes', 'maxHeapBytes']) {
     assert.equal(typeof m[f], 'function', f);
   }
 });
@@ -199,6 +199,66 @@ test('truncated, corrupted and foreign bytes give an error message, and the modu
   const r = m.decode(good);
   assert.equal(r.error, undefined, r.error);
   m.release();
+});
+
+test('the file\'s bytes: any typed array, a DataView or an ArrayBuffer; anything else is an error', () => {
+  const good = read(files[0]);
+  const expected = m.decodeQuantized(good).grid.slice();
+  m.release();
+  const copy = good.buffer.slice(good.byteOffset, good.byteOffset + good.byteLength);
+  const padded = new Uint8Array(good.length + 8);
+  padded.set(good, 8);
+  for (const [what, bytes] of Object.entries({
+    ArrayBuffer: copy,
+    DataView: new DataView(copy),
+    'a view at an offset': padded.subarray(8),
+  })) {
+    const r = m.decodeQuantized(bytes);
+    assert.equal(r.error, undefined, `${what}: ${r.error}`);
+    assert.deepEqual(r.grid.slice(), expected, what);
+    m.release();
+  }
+  for (const bad of ['a string', 42, null, [1, 2, 3]]) {
+    const r = m.decode(bad);
+    assert.equal(r.code, 'invalid_argument', String(bad));
+  }
+});
+
+// The module may grow to maxHeapBytes() (2 GiB), and a file is copied into it once:
+// a file of more than 1 GB is taken (and found corrupt here), one larger than the
+// memory is refused before it is copied, and after either the module decodes the
+// next good file as before.  Before, a 1.05 GB file aborted the module.
+test('a file over 1 GB is taken, one over the memory limit refused, and good files decode after both', (t) => {
+  const need = 6 * 2 ** 30;   // the 2.2 GB array here, the module grown to 1.1 GB, and headroom
+  if (os.freemem() < need) {
+    t.skip(`needs ${need / 2 ** 30} GiB of free memory, the machine has ${(os.freemem() / 2 ** 30).toFixed(1)}: the >1 GB WASM input is not checked`);
+    return;
+  }
+  assert.equal(m.maxHeapBytes(), 2 ** 31);
+  const good = read(largest());
+  const expected = m.decodeQuantized(good).grid.slice();
+  m.release();
+  const again = () => {
+    const r = m.decodeQuantized(good);
+    assert.equal(r.error, undefined, r.error);
+    assert.deepEqual(r.grid.slice(), expected);
+    m.release();
+    const f = m.decode(good);
+    assert.equal(f.error, undefined, f.error);
+    assert.equal(f.count, expected.length / 3);
+    m.release();
+  };
+  const big = new Uint8Array(1.1e9);
+  big.set(good.subarray(0, 64));   // a .ptz header, then zeros: read whole, checked, refused
+  const taken = m.decode(big);
+  assert.equal(taken.code, 'corrupt', taken.error);
+  m.release();
+  again();
+  const huge = new Uint8Array(2.2e9);
+  const refused = m.decode(huge);
+  assert.equal(refused.code, 'limit_exceeded');
+  assert.match(refused.error, /does not fit in the decoder's memory: it may grow to 2048 MiB/);
+  again();
 });
 
 test('decodeOrThrow(): own positions on success, a JS Error with the codec message on corrupt input', () => {
