@@ -191,3 +191,24 @@ TEST_CASE("chunks: decode_chunks gives a range of chunks, and a partition's rang
   bad[bad.size() - 10] ^= 0x20;
   CHECK_FALSE(ptz::decode_chunks(bad.data(), bad.size(), 0, 1, out).ok());
 }
+
+TEST_CASE("chunks: a chunk counts as at least 256 points against the point limit", "[chunks]") {
+  ptz_test::Points line;
+  for (int i = 0; i < 600; ++i) line.insert(line.end(), {double(i), 0.0, 0.0});
+  ptz::EncodeOptions o;
+  o.chunk_points = 1;  // one point a chunk: 600 chunks
+  std::vector<uint8_t> file;
+  REQUIRE(ptz::encode(line.data(), 600, o, file).ok());
+  ptz::Header h;
+  REQUIRE(ptz::read_header(file.data(), file.size(), h).ok());
+  REQUIRE(h.chunks == 600);
+  ptz::DecodeLimits limits;
+  limits.max_points = 600 * 256 - 1;  // far more than the points, less than the chunks' cost
+  ptz::Cloud out;
+  const ptz::Status s = ptz::decode(file.data(), file.size(), out, limits);
+  CHECK(s.code == ptz::StatusCode::limit_exceeded);
+  CHECK(s.message.find("600 chunks, which count as 153600") != std::string::npos);
+  limits.max_points = 600 * 256;
+  CHECK(ptz::decode(file.data(), file.size(), out, limits).ok());
+  CHECK(out.size() == 600);
+}

@@ -354,15 +354,28 @@ Status decode_range(const uint8_t* data, size_t size, const FileLayout& layout, 
                                                            std::to_string(uint64_t(first) + count) +
                                                            " asked for, but the file holds " + std::to_string(chunks));
   if (Status s = check_supported(layout, first, count); !s.ok()) return s;
-  uint64_t points = 0, unique = 0;
+  // A chunk's fixed set-up (fresh models and range decoders) takes about the time
+  // of decoding 150 points: each counts as at least kChunkCostPoints against
+  // max_points, so that a file of many tiny chunks (2^20 of one point took 17 s)
+  // takes no longer than one of max_points points.  No chunk the encoder cuts by
+  // default is that small.
+  constexpr uint64_t kChunkCostPoints = 256;
+  uint64_t points = 0, unique = 0, cost = 0;
   for (uint32_t i = first; i < first + count; ++i) {
     points += layout.chunks[i].points;
     unique += layout.chunks[i].unique_points;
+    cost += std::max(layout.chunks[i].points, kChunkCostPoints);
   }
   if (points > limits.max_points)
     return Status::error(StatusCode::limit_exceeded, "file holds " + std::to_string(points) +
                                                          " points, more than the limit of " +
                                                          std::to_string(limits.max_points));
+  if (cost > limits.max_points)
+    return Status::error(StatusCode::limit_exceeded,
+                         "file holds " + std::to_string(points) + " points in " + std::to_string(count) +
+                             " chunks, which count as " + std::to_string(cost) + " against the limit of " +
+                             std::to_string(limits.max_points) + " points (a chunk as at least " +
+                             std::to_string(kChunkCostPoints) + ")");
   // The header's count is not trusted with memory: reserve only what the file's
   // size makes plausible (a point costs well over 1/64 of a byte unless it is a
   // duplicate) and let the vector grow with the points actually decoded, so a

@@ -250,7 +250,10 @@ struct Header {
 };
 
 struct DecodeLimits {
-  uint64_t max_points = uint64_t(1) << 28;  // 268M points
+  // Most points, 268M by default.  A chunk counts as at least 256 of them, as its
+  // set-up takes about that long: a file of many tiny chunks is bounded in time as
+  // one of this many points is.
+  uint64_t max_points = uint64_t(1) << 28;
   // Bytes the decoder may allocate.  Checked before decoding: the output, 12 bytes a
   // point (24 where the file's size does not make its point count plausible, e.g.
   // very many duplicates, as the output then grows while decoding), and 3 bytes a
