@@ -198,8 +198,11 @@ TEST_CASE("citizen: an output that is an input, under any name, is refused befor
 TEST_CASE("citizen: signals the caller ignores stay ignored, the others still clean up", "[cli][citizen]") {
   TempDir t;
   const std::string in = t.file("g.xyz", grid_xyz(20)), out = t.at("g.ptz");
+  // LeakSanitizer cannot run under ptrace: a sanitized tool that exits normally
+  // here must not try (the variable is ignored elsewhere).
   const auto at_fsync = [&](const std::string& sig) {
-    return "strace -f -qq -o /dev/null -e trace=fsync -e inject=fsync:signal=SIG" + sig + " ";
+    return "ASAN_OPTIONS=detect_leaks=0 strace -f -qq -o /dev/null -e trace=fsync -e inject=fsync:signal=SIG" + sig +
+           " ";
   };
   const std::string encode = "PTZ encode -q -f " + quote(in) + " -o " + quote(out);
   struct Case {
