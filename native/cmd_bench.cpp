@@ -212,7 +212,7 @@ int run_bench(const BenchArgs& a) {
     std::printf(
         "| %s | %llu | %.1f | %.0f/%.0f/%.0f/%.0f | %.2f | %.2f+%.2f=%.2f | %.2f+%.2f=%.2f | **%.2f** | %s | %s | %s | "
         "%s | %.2f | %.1f |\n",
-        r.name.c_str(), (unsigned long long)r.points, r.L, r.predictors[0], r.predictors[1], r.predictors[2],
+        printable(r.name).c_str(), (unsigned long long)r.points, r.L, r.predictors[0], r.predictors[1], r.predictors[2],
         r.predictors[3], r.correction, r.axial.tree, r.axial.geometry + r.axial.duplicates, r.axial.total,
         r.radial.tree, r.radial.geometry + r.radial.duplicates, r.radial.total, std::min(r.axial.total, r.radial.total),
         cell(paper, r.name, "axial").c_str(), cell(paper, r.name, "radial").c_str(), cell(paper, r.name, "L").c_str(),
