@@ -322,7 +322,8 @@ TEST_CASE("citizen: each message case exits as the README's table says, with a l
     int exit;
     std::string says;
   };
-  const std::string renamed = t.file("scan.xyz", slurp(ptz)), big = t.file("big.xyz", grid_xyz(300));
+  const std::string renamed = t.file("scan.xyz", slurp(ptz)), big = t.file("big.xyz", grid_xyz(300)),
+                    huge = t.file("huge.xyz", grid_xyz(500));  // 2.6 MB
   const std::string ply_extra = t.file("extra.ply",
                                        "ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\n"
                                        "property float z\nend_header\n0 0 0\n1 1 1\n2 2 2\n");
@@ -341,6 +342,8 @@ TEST_CASE("citizen: each message case exits as the README's table says, with a l
             "the tool needs for itself"},
            {"PTZ encode " + quote(big) + " -o " + quote(t.at("tight.ptz")) + " --max-memory 12", 2,
             "the limit is 12 MiB (--max-memory raises it)"},
+           {"PTZ encode " + quote(huge) + " -o " + quote(t.at("cap.ptz")) + " --max-memory 9", 2,
+            "larger than the 1 MiB the memory limit allows for it"},
            {"PTZ bench " + quote(in) + " --json-out " + quote(t.at("no/such/b.json")), 3, "no such folder"},
            {"PTZ encode " + quote(renamed) + " -o " + quote(t.at("r.ptz")), 2, "a .ptz file, not a point file"},
            {"PTZ encode " + quote(ply_extra) + " -o " + quote(t.at("pe.ptz")), 2, "more lines than the header"},

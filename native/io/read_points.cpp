@@ -1,10 +1,7 @@
 // Loading a point file: the whole file into memory, then the reader its format
 // names (io/detect.h); every failure becomes a one-line reason naming the input.
-#include <cerrno>
 #include <cstdio>
 #include <cstring>
-#include <filesystem>
-#include <memory>
 #include <new>
 #include <string>
 #include <vector>
