@@ -75,6 +75,18 @@ class RangeEncoder {
     m.update(bit);
     normalize();
   }
+  // A decision whose probability the caller computed (the occupancy coder mixes
+  // several models into one): P(0) = p0 / 65536, 0 < p0 < 65536; no model to update.
+  PTZ_ALWAYS_INLINE void encode_with(uint32_t p0, int bit) {
+    const uint32_t bound = (range_ >> 16) * p0;
+    if (bit) {
+      low_ += bound;
+      range_ -= bound;
+    } else {
+      range_ = bound;
+    }
+    normalize();
+  }
   // n equiprobable bits, n <= 16, most significant first.
   void encode_direct(uint32_t value, int n) {
     while (n--) {
@@ -147,6 +159,18 @@ class RangeDecoder {
       bit = 1;
     }
     m.update(bit);
+    return bit;
+  }
+  // The decision encode_with(p0, bit) wrote.  Branch-free: a mixed decision's bit
+  // is as unpredictable as the probability says, and a mispredicted branch would
+  // cost more than the select.
+  PTZ_ALWAYS_INLINE int decode_with(uint32_t p0) {
+    normalize();
+    const uint32_t bound = (range_ >> 16) * p0;
+    const int bit = code_ >= bound;
+    const uint32_t mask = 0u - uint32_t(bit);
+    code_ -= bound & mask;
+    range_ = (bound & ~mask) | ((range_ - bound) & mask);
     return bit;
   }
   PTZ_ALWAYS_INLINE uint32_t decode_direct(int n) {
