@@ -6,6 +6,8 @@ set(PTZ_DECODE_SOURCES
   src/container.cpp
   src/corrections.cpp
   src/decoder.cpp
+  src/occupancy_decoder.cpp
+  src/occupancy_levels.cpp
   src/describe.cpp
   src/predictors.cpp
   src/quantize.cpp
@@ -18,8 +20,10 @@ set(PTZ_ENCODE_SOURCES
   src/edge_graph.cpp
   src/encode_limits.cpp
   src/encoder.cpp
+  src/geometry_choice.cpp
   src/knn.cpp
   src/morton_order.cpp
+  src/occupancy_encoder.cpp
   src/rate.cpp
   src/spanning_tree.cpp
   src/stream_writer.cpp

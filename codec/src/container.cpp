@@ -186,7 +186,7 @@ Status parse_chunk_table(const uint8_t* table, uint32_t count, FileLayout& L, ui
   uint64_t points = 0, unique = 0, parts = 0;
   payload = 0;
   h.max_L = 0;
-  h.tree_bytes = h.geometry_bytes = h.duplicate_bytes = 0;
+  h.tree_bytes = h.geometry_bytes = h.duplicate_bytes = h.occupancy_bytes = 0;
   for (uint32_t i = 0; i < count; ++i) {
     ChunkEntry& c = L.chunks[i];
     if (Status s = read_chunk_entry(t, attributes, L.flags, L.minor, c); !s.ok()) return s;
@@ -203,7 +203,7 @@ Status parse_chunk_table(const uint8_t* table, uint32_t count, FileLayout& L, ui
     parts += c.parts;
     payload += c.stream_bytes(attributes);
     h.max_L = c.max_L > h.max_L ? c.max_L : h.max_L;
-    h.tree_bytes += c.tree_bytes;
+    (c.parts ? h.tree_bytes : h.occupancy_bytes) += c.tree_bytes;
     h.geometry_bytes += c.geometry_bytes;
     h.duplicate_bytes += c.duplicate_bytes;
     for (size_t k = 0; k < attributes; ++k) h.attribute_bytes[k] += c.attribute_bytes[k];

@@ -13,6 +13,7 @@
 #include "chunk_models.h"
 #include "container.h"
 #include "normals.h"
+#include "occupancy_decoder.h"
 #include "parallel.h"
 #include "predictors.h"
 #include "ptz/ptz.h"
@@ -241,11 +242,12 @@ class ChunkDecoder {
   uint32_t prev_extra_ = 0;
 };
 
-// One chunk's points, appended to `q`, its walk's frames in at most `stack_bytes`.
-// The models are large (about 140 KB): they are kept off the stack, which is small in
-// WebAssembly builds.
+// One chunk's points, appended to `q`, its walk's frames (or an occupancy chunk's
+// levels) in at most `stack_bytes`.  The models are large (about 140 KB): they are
+// kept off the stack, which is small in WebAssembly builds.
 Status decode_chunk(const ChunkEntry& c, const uint8_t* payload, const Header& h, std::vector<uint32_t>& q,
                     size_t q_limit, uint64_t stack_bytes, DecodeStats* stats) {
+  if (c.coder() == GeometryCoder::occupancy) return decode_occupancy_chunk(c, payload, h.bits, q, stack_bytes);
   auto dec = std::make_unique<ChunkDecoder>(c, payload, h.coder, h.contexts, h.bits, q, q_limit, stack_bytes, stats);
   return dec->run();
 }
@@ -333,14 +335,10 @@ Status read_header(const uint8_t* data, size_t size, Header& out) {
 namespace {
 
 // What this decoder cannot decode yet, refused before any work.
-Status check_supported(const FileLayout& layout, uint32_t first, uint32_t count) {
+Status check_supported(const FileLayout& layout) {
   if (!layout.header.attributes.empty())
     return Status::error(StatusCode::unsupported, "this decoder does not decode attributes (the file has " +
                                                       std::to_string(layout.header.attributes.size()) + ")");
-  for (uint32_t i = first; i < first + count; ++i)
-    if (layout.chunks[i].coder() != GeometryCoder::tree)
-      return Status::error(StatusCode::unsupported,
-                           "chunk " + std::to_string(i) + " is an occupancy chunk, which this decoder does not decode");
   return Status::success();
 }
 
@@ -353,7 +351,7 @@ Status decode_range(const uint8_t* data, size_t size, const FileLayout& layout, 
     return Status::error(StatusCode::invalid_argument, "chunks " + std::to_string(first) + " to " +
                                                            std::to_string(uint64_t(first) + count) +
                                                            " asked for, but the file holds " + std::to_string(chunks));
-  if (Status s = check_supported(layout, first, count); !s.ok()) return s;
+  if (Status s = check_supported(layout); !s.ok()) return s;
   // A chunk's fixed set-up (fresh models and range decoders) takes about the time
   // of decoding 150 points: each counts as at least kChunkCostPoints against
   // max_points, so that a file of many tiny chunks (2^20 of one point took 17 s)

@@ -79,4 +79,13 @@ const char* geometry_coder_name(GeometryCoder c) {
   return "unknown";
 }
 
+const char* geometry_choice_name(GeometryChoice c) {
+  switch (c) {
+    case GeometryChoice::automatic: return "auto";
+    case GeometryChoice::tree: return "tree";
+    case GeometryChoice::occupancy: return "occupancy";
+  }
+  return "unknown";
+}
+
 }  // namespace ptz

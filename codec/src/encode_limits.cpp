@@ -54,6 +54,9 @@ uint64_t encoder_memory(uint64_t count, uint64_t unique, const EncodeOptions& op
 Status check_encode_request(const double* xyz, size_t count, const EncodeOptions& opt) {
   if (opt.coder != CoderChoice::automatic && opt.coder != CoderChoice::axial && opt.coder != CoderChoice::radial)
     return Status::error(StatusCode::invalid_argument, "unknown correction coder");
+  if (opt.geometry != GeometryChoice::automatic && opt.geometry != GeometryChoice::tree &&
+      opt.geometry != GeometryChoice::occupancy)
+    return Status::error(StatusCode::invalid_argument, "unknown geometry coder");
   if (opt.effort < 1 || opt.effort > 2) return Status::error(StatusCode::invalid_argument, "effort must be 1 or 2");
   if (count == 0) return Status::error(StatusCode::invalid_argument, "no points to encode");
   if (count >= UINT32_MAX)

@@ -124,9 +124,16 @@ struct AttributeInput {
 enum class GeometryCoder : uint8_t { tree = 0, occupancy = 1 };
 const char* geometry_coder_name(GeometryCoder c);  // "tree", "occupancy"
 
+// Which geometry coder the encoder writes for each chunk: `automatic` the smaller,
+// as a trial on a sample of the chunk predicts it (effort 1) or as writing both
+// shows (effort 2; FORMAT.md section 8 says how).
+enum class GeometryChoice : uint8_t { automatic = 0, tree = 1, occupancy = 2 };
+const char* geometry_choice_name(GeometryChoice c);  // "auto", "tree", "occupancy"
+
 struct EncodeOptions {
   int bits = 12;  // bits per coordinate, kMinBits..kMaxBits
   CoderChoice coder = CoderChoice::automatic;
+  GeometryChoice geometry = GeometryChoice::automatic;
   // Refuse clouds whose encoding would need more than this many bytes (0: no
   // limit), checked before quantising (28 bytes a point) and again, before the
   // graph is built, once the distinct points are known: about 176 bytes a distinct
@@ -167,12 +174,18 @@ struct EncodeStats {
   Coder coder = Coder::axial;            // the coder that was kept
   ContextSet contexts = ContextSet::simple;
   size_t tree_bytes = 0, geometry_bytes = 0, duplicate_bytes = 0, total_bytes = 0;
+  size_t occupancy_bytes = 0;  // the occupancy streams (stream 0) of occupancy chunks
   // File size with each coder: 0 for one not tried on the whole file (a file of
   // several chunks tries both on its first chunk only, and the kept one on all).
+  // For a file of one occupancy chunk, the tree coder's sizes where it was tried.
   size_t axial_bytes = 0, radial_bytes = 0;
   // The bytes EncodeOptions::max_memory was checked against: the encoder's
   // estimate of its peak, EncodeOptions::memory_in_use included.
   uint64_t memory_estimate = 0;
+  // The geometry coder of each chunk, in file order, and for a file of one chunk the
+  // file's size with each geometry coder (0 for one not written in full).
+  std::vector<GeometryCoder> chunk_coders;
+  size_t tree_file_bytes = 0, occupancy_file_bytes = 0;
 };
 
 // Where an encoding's time went and which of effort 2's choices it kept: for
@@ -243,7 +256,10 @@ struct Header {
   double step = 0;                 // world size of one grid step
   float max_L = 0;                 // informational: largest per-part bound L
   uint32_t chunks = 0;             // independently decodable parts of the file
+  // Streams 0, 1 and the duplicate stream of the tree chunks and of the occupancy
+  // chunks (whose stream 1 is empty), summed.
   size_t tree_bytes = 0, geometry_bytes = 0, duplicate_bytes = 0, file_bytes = 0;
+  size_t occupancy_bytes = 0;
   std::vector<AttributeInfo> attributes;  // in the file's order
   std::vector<size_t> attribute_bytes;    // each attribute's streams, summed over the chunks
   std::vector<ChunkInfo> chunk_table;
