@@ -86,6 +86,7 @@ int measure(const std::string& path, const BenchArgs& a, uint64_t memory_limit, 
     opt.max_memory = memory_limit;
     // The points, the tool's fixed part and the smaller file so far are held.
     opt.memory_in_use = kToolBaseBytes + pts.xyz.capacity() * sizeof(double) + best.capacity();
+    opt.geometry = GeometryChoice::tree;  // the paper's table compares the spanning tree's two coders
     std::vector<uint8_t> out;
     EncodeStats st;
     std::vector<double> times;

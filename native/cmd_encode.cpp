@@ -79,6 +79,7 @@ void encode_one(const EncodeArgs& a, uint64_t memory_limit, int candidate_thread
   EncodeOptions opt;
   opt.bits = a.bits;
   opt.coder = a.coder;
+  opt.geometry = a.geometry;
   opt.effort = a.effort;
   opt.chunk_points = a.chunk_points;
   opt.max_memory = memory_limit;
@@ -116,12 +117,30 @@ void encode_guarded(const EncodeArgs& a, uint64_t memory_limit, int candidate_th
   }
 }
 
+// The geometry coders of the chunks: "tree" or "occupancy" when all chunks use one,
+// else how many use each ("tree 3, occupancy 2").
+std::string geometry_coders(const EncodeStats& s) {
+  uint32_t count[2] = {0, 0};
+  for (GeometryCoder c : s.chunk_coders) ++count[c == GeometryCoder::occupancy];
+  if (!count[1]) return "tree";
+  if (!count[0]) return "occupancy";
+  return "tree " + std::to_string(count[0]) + ", occupancy " + std::to_string(count[1]);
+}
+
+// "axial" for tree chunks, the geometry coders when some chunk is an occupancy chunk.
+std::string coders_used(const EncodeStats& s) {
+  const std::string g = geometry_coders(s);
+  if (g == "tree") return coder_name(s.coder);
+  if (g == "occupancy") return g;
+  return g + ", " + coder_name(s.coder);
+}
+
 std::string summary(const Job& j) {
   char buf[512];
   const EncodeStats& s = j.stats;
   std::snprintf(buf, sizeof buf, "%s: %llu point%s -> %s, %.2f bpp (%s), step %.6g, %.2f s", printable(j.input).c_str(),
                 (unsigned long long)s.points, s.points == 1 ? "" : "s", human_bytes(s.total_bytes).c_str(),
-                8.0 * s.total_bytes / double(s.points), coder_name(s.coder), s.step, j.seconds);
+                8.0 * s.total_bytes / double(s.points), coders_used(s).c_str(), s.step, j.seconds);
   return buf;
 }
 
@@ -160,14 +179,17 @@ std::string details(const Job& j) {
   std::snprintf(
       buf, sizeof buf,
       "  unique %llu, chunks %u, parts %llu, L %.1f, predictors B %.1f%% L %.1f%% R %.1f%% F %.1f%%, correction %.2f,"
-      " tree %.2f + geometry %.2f + duplicates %.2f bpp, axial %s, radial %s, spanning tree %s, graph of %s nearest;"
+      " tree %.2f + geometry %.2f + occupancy %.2f + duplicates %.2f bpp, axial %s, radial %s, geometry coder %s"
+      " (tree %s, occupancy %s), spanning tree %s, graph of %s nearest;"
       " seconds: quantise %.3f, graph %.3f (neighbours %.3f, rows %.3f, bounds %.3f), forest %.3f, streams %.3f",
       (unsigned long long)s.unique_points, s.chunks, (unsigned long long)s.parts, s.max_L, pp[0], pp[1], pp[2], pp[3],
-      s.mean_correction, 8.0 * s.tree_bytes / n, 8.0 * s.geometry_bytes / n, 8.0 * s.duplicate_bytes / n,
-      s.axial_bytes ? human_bytes(s.axial_bytes).c_str() : "-",
-      s.radial_bytes ? human_bytes(s.radial_bytes).c_str() : "-", trees_kept(j).c_str(), graphs_kept(j).c_str(),
-      t.quantize_seconds, t.graph_seconds, t.neighbours_seconds, t.rows_seconds, t.bounds_seconds, t.forest_seconds,
-      t.streams_seconds);
+      s.mean_correction, 8.0 * s.tree_bytes / n, 8.0 * s.geometry_bytes / n, 8.0 * s.occupancy_bytes / n,
+      8.0 * s.duplicate_bytes / n, s.axial_bytes ? human_bytes(s.axial_bytes).c_str() : "-",
+      s.radial_bytes ? human_bytes(s.radial_bytes).c_str() : "-", geometry_coders(s).c_str(),
+      s.tree_file_bytes ? human_bytes(s.tree_file_bytes).c_str() : "-",
+      s.occupancy_file_bytes ? human_bytes(s.occupancy_file_bytes).c_str() : "-", trees_kept(j).c_str(),
+      graphs_kept(j).c_str(), t.quantize_seconds, t.graph_seconds, t.neighbours_seconds, t.rows_seconds,
+      t.bounds_seconds, t.forest_seconds, t.streams_seconds);
   return buf;
 }
 
@@ -187,6 +209,11 @@ void json_job(Json& js, const Job& j) {
     js.field("bytes", uint64_t(s.total_bytes));
     js.field("bpp", 8.0 * s.total_bytes / double(s.points));
     js.field("coder", coder_name(s.coder));
+    js.key("chunk_coders");
+    js.begin_array();
+    for (GeometryCoder c : s.chunk_coders) js.value(geometry_coder_name(c));
+    js.end_array();
+    js.field("occupancy_bpp", 8.0 * s.occupancy_bytes / double(s.points));
     js.field("L", s.max_L);
     js.field("correction", s.mean_correction);
     double predictors[4];  // B, L, R, F

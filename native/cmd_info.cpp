@@ -51,14 +51,27 @@ int describe(const std::string& path, uint64_t memory_limit, Info& info, std::st
   return kOk;
 }
 
+// The chunks' geometry coders: "tree" or "occupancy" when one, else how many of each.
+std::string geometry_coders(const Header& h) {
+  uint32_t count[2] = {0, 0};
+  for (const ChunkInfo& c : h.chunk_table) ++count[c.coder == GeometryCoder::occupancy];
+  if (!count[1]) return "tree";
+  if (!count[0]) return "occupancy";
+  return "tree " + std::to_string(count[0]) + ", occupancy " + std::to_string(count[1]);
+}
+
 void print_text(const std::string& path, const Info& i) {
   const Header& h = i.h;
   const double n = double(h.points);
   double pp[4];
   predictor_percent(i.ds.predictors, pp);
   std::printf("%s\n", printable(path).c_str());
-  std::printf("  format       ptz version %d, %s coder, %s contexts\n", h.version, coder_name(h.coder),
-              h.contexts == ContextSet::rich ? "rich" : "simple");
+  const std::string geometry = geometry_coders(h);
+  if (geometry == "occupancy")  // no tree chunk: the header's coder and contexts say nothing
+    std::printf("  format       ptz version %d, occupancy geometry\n", h.version);
+  else
+    std::printf("  format       ptz version %d, %s geometry, %s coder, %s contexts\n", h.version, geometry.c_str(),
+                coder_name(h.coder), h.contexts == ContextSet::rich ? "rich" : "simple");
   std::printf("  points       %llu (%llu unique, %llu tree%s, %u chunk%s)\n", (unsigned long long)h.points,
               (unsigned long long)h.unique_points, (unsigned long long)h.parts, h.parts == 1 ? "" : "s", h.chunks,
               h.chunks == 1 ? "" : "s");
@@ -67,9 +80,16 @@ void print_text(const std::string& path, const Info& i) {
   std::printf("  bounding box (%.9g, %.9g, %.9g) - (%.9g, %.9g, %.9g)\n", i.lo[0], i.lo[1], i.lo[2], i.hi[0], i.hi[1],
               i.hi[2]);
   std::printf("  bytes        %zu\n", h.file_bytes);
-  std::printf("  bits/point   %.3f total = tree %.3f + geometry %.3f + duplicates %.3f + header %.3f\n",
-              8.0 * h.file_bytes / n, 8.0 * h.tree_bytes / n, 8.0 * h.geometry_bytes / n, 8.0 * h.duplicate_bytes / n,
-              8.0 * (h.file_bytes - h.tree_bytes - h.geometry_bytes - h.duplicate_bytes) / n);
+  std::printf(
+      "  bits/point   %.3f total = tree %.3f + geometry %.3f + occupancy %.3f + duplicates %.3f + header %.3f\n",
+      8.0 * h.file_bytes / n, 8.0 * h.tree_bytes / n, 8.0 * h.geometry_bytes / n, 8.0 * h.occupancy_bytes / n,
+      8.0 * h.duplicate_bytes / n,
+      8.0 * (h.file_bytes - h.tree_bytes - h.geometry_bytes - h.occupancy_bytes - h.duplicate_bytes) / n);
+  if (h.chunks > 1) {
+    std::printf("  chunks      ");
+    for (const ChunkInfo& c : h.chunk_table) std::printf(" %s", geometry_coder_name(c.coder));
+    std::printf("\n");
+  }
   std::printf("  predictors   base %.1f%%, left %.1f%%, right %.1f%%, forward %.1f%%\n", pp[0], pp[1], pp[2], pp[3]);
   std::printf("  L            %.2f grid steps (largest per-tree bound)\n", double(h.max_L));
 }
@@ -96,7 +116,12 @@ void print_json(Json& js, const std::string& path, const Info& i) {
   js.field("bpp", 8.0 * h.file_bytes / n);
   js.field("tree_bpp", 8.0 * h.tree_bytes / n);
   js.field("geometry_bpp", 8.0 * h.geometry_bytes / n);
+  js.field("occupancy_bpp", 8.0 * h.occupancy_bytes / n);
   js.field("duplicate_bpp", 8.0 * h.duplicate_bytes / n);
+  js.key("chunk_coders");
+  js.begin_array();
+  for (const ChunkInfo& c : h.chunk_table) js.value(geometry_coder_name(c.coder));
+  js.end_array();
   js.key("predictors");
   js.begin_object();
   const char* names[4] = {"base", "left", "right", "forward"};

@@ -46,6 +46,7 @@ struct EncodeArgs {
   std::string output, directory;
   int bits = 12;
   CoderChoice coder = CoderChoice::automatic;
+  GeometryChoice geometry = GeometryChoice::automatic;
   int effort = 1;
   uint64_t chunk_points = 0;    // 0: the library's default (EncodeOptions::chunk_points)
   int threads = 0;              // 0: one per core

@@ -85,6 +85,19 @@ int main(int argc, char** argv) {
         for (char& ch : name) ch = char(std::tolower(static_cast<unsigned char>(ch)));
         enc.coder = coders.at(name);
       });
+  std::map<std::string, ptz::GeometryChoice> geometries;
+  for (ptz::GeometryChoice g :
+       {ptz::GeometryChoice::automatic, ptz::GeometryChoice::tree, ptz::GeometryChoice::occupancy})
+    geometries[ptz::geometry_choice_name(g)] = g;
+  e->add_option("--geometry",
+                "Geometry coder of each chunk: auto keeps the smaller of the spanning tree (dense, regular scans) "
+                "and the occupancy octree (sparse scans, LiDAR, depth frames)")
+      ->type_name("NAME")
+      ->check(CLI::IsMember({"auto", "tree", "occupancy"}, CLI::ignore_case))
+      ->each([&enc, geometries](std::string name) {
+        for (char& ch : name) ch = char(std::tolower(static_cast<unsigned char>(ch)));
+        enc.geometry = geometries.at(name);
+      });
   e->add_option("--effort", enc.effort,
                 "1: one spanning tree on the 6 nearest (default); 2: four neighbour graphs and five tree costs, "
                 "smallest kept (about 6x slower)")

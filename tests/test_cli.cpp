@@ -112,18 +112,18 @@ TEST_CASE("cli: a good file encodes, decodes and describes itself", "[cli]") {
 TEST_CASE("cli: --chunk-points cuts a cloud into chunks that info reports and decode joins", "[cli]") {
   TempDir t;
   std::string in = t.file("g.xyz", grid_xyz(40));  // 1,600 points
-  REQUIRE(ptz("encode -q --chunk-points 500 " + quote(in) + " -o " + quote(t.at("c.ptz"))).exit == 0);
-  REQUIRE(ptz("encode -q " + quote(in) + " -o " + quote(t.at("one.ptz"))).exit == 0);
+  REQUIRE(ptz("encode -q --geometry tree --chunk-points 500 " + quote(in) + " -o " + quote(t.at("c.ptz"))).exit == 0);
+  REQUIRE(ptz("encode -q --geometry tree " + quote(in) + " -o " + quote(t.at("one.ptz"))).exit == 0);
   CHECK(ptz_stdout("info " + quote(t.at("c.ptz"))).find("4 chunks") != std::string::npos);
   CHECK(ptz_stdout("info --json " + quote(t.at("c.ptz"))).find("\"chunks\":4") != std::string::npos);
   CHECK(ptz_stdout("info " + quote(t.at("one.ptz"))).find("1 tree, 1 chunk)") != std::string::npos);  // singular
   CHECK(ptz_stdout("info " + quote(t.at("c.ptz"))).find("4 trees, 4 chunks)") != std::string::npos);
   const std::string json =
-      ptz_stdout("encode --json -f --chunk-points 500 " + quote(in) + " -o " + quote(t.at("c.ptz")));
+      ptz_stdout("encode --json -f --geometry tree --chunk-points 500 " + quote(in) + " -o " + quote(t.at("c.ptz")));
   CHECK(json.find("\"chunks\":4") != std::string::npos);
   CHECK(json.find("\"spanning_tree\":\"paper 4\"") != std::string::npos);  // effort 1: the paper's tree in every chunk
   CHECK(json.find("\"graph_neighbours\":\"6 4\"") != std::string::npos);   // and its graph of the 6 nearest
-  CHECK(ptz("encode -v -f " + quote(in) + " -o " + quote(t.at("one.ptz")))
+  CHECK(ptz("encode -v -f --geometry tree " + quote(in) + " -o " + quote(t.at("one.ptz")))
             .err.find("spanning tree paper, graph of 6 nearest;") != std::string::npos);
   // The same points either way (as sorted raw grids).
   REQUIRE(ptz("decode -q " + quote(t.at("c.ptz")) + " --raw-grid " + quote(t.at("c.bin"))).exit == 0);
@@ -256,8 +256,8 @@ std::string rough_sheet_xyz() {
 TEST_CASE("cli: bench reports the predictors and correction of the file it keeps", "[cli]") {
   TempDir t;
   const std::string in = t.file("w.xyz", rough_sheet_xyz());
-  const std::string best = ptz_stdout("encode --json -q " + quote(in) + " -o " + quote(t.at("w.ptz")));
-  const std::string radial = ptz_stdout("encode --json -q --coder radial " + quote(in) + " -o " + quote(t.at("r.ptz")));
+  const std::string best = ptz_stdout("encode --json -q --geometry tree " + quote(in) + " -o " + quote(t.at("w.ptz")));
+  const std::string radial = ptz_stdout("encode --json -q --geometry tree --coder radial " + quote(in) + " -o " + quote(t.at("r.ptz")));
   REQUIRE(json_raw(best, "coder") == "\"axial\"");
   REQUIRE(json_raw(radial, "predictors_percent") !=
           json_raw(best, "predictors_percent"));  // else the test shows nothing
@@ -437,7 +437,7 @@ TEST_CASE("cli: predictor shares add up to 100% with duplicates and several tree
   std::string xyz = grid_xyz(12) + grid_xyz(12);                                // every point twice
   for (int i = 0; i < 20; ++i) xyz += std::to_string(500 + 40 * i) + " 0 0\n";  // lone points: trees of their own
   const std::string in = t.file("d.xyz", xyz);
-  const std::string json = ptz_stdout("encode --json -q " + quote(in) + " -o " + quote(t.at("d.ptz")));
+  const std::string json = ptz_stdout("encode --json -q --geometry tree " + quote(in) + " -o " + quote(t.at("d.ptz")));
   std::string list = json_raw(json, "predictors_percent");
   list = list.substr(1, list.size() - 2);  // inside the brackets
   double sum = 0;
@@ -451,7 +451,7 @@ TEST_CASE("cli: predictor shares add up to 100% with duplicates and several tree
 
 TEST_CASE("cli: one point, one dropped point and one tree are said in the singular", "[cli]") {
   TempDir t;
-  Run e = ptz("encode " + quote(t.file("one.xyz", "1 2 3\nnan 0 0\n")) + " -o " + quote(t.at("one.ptz")));
+  Run e = ptz("encode --geometry tree " + quote(t.file("one.xyz", "1 2 3\nnan 0 0\n")) + " -o " + quote(t.at("one.ptz")));
   CHECK(e.exit == 0);
   CHECK(e.err.find("dropped 1 point with NaN") != std::string::npos);
   CHECK(e.err.find(": 1 point -> ") != std::string::npos);
@@ -559,9 +559,9 @@ TEST_CASE("cli: a cloud too big for the memory limit fails up front with one lin
 TEST_CASE("cli: --coder takes its name in any case, and the help spells the names", "[cli]") {
   TempDir t;
   std::string in = t.file("g.xyz", grid_xyz(12));
-  REQUIRE(ptz("encode " + quote(in) + " --coder RADIAL -o " + quote(t.at("r.ptz"))).exit == 0);
+  REQUIRE(ptz("encode --geometry tree " + quote(in) + " --coder RADIAL -o " + quote(t.at("r.ptz"))).exit == 0);
   CHECK(ptz_stdout("info " + quote(t.at("r.ptz"))).find("radial coder") != std::string::npos);
-  REQUIRE(ptz("encode " + quote(in) + " --coder Axial -o " + quote(t.at("a.ptz"))).exit == 0);
+  REQUIRE(ptz("encode --geometry tree " + quote(in) + " --coder Axial -o " + quote(t.at("a.ptz"))).exit == 0);
   CHECK(ptz_stdout("info " + quote(t.at("a.ptz"))).find("axial coder") != std::string::npos);
   const std::string help = ptz_stdout("encode --help");
   CHECK(help.find("{auto,axial,radial}") != std::string::npos);

@@ -208,6 +208,7 @@ struct TwoEfforts {
 TwoEfforts encode_at_both_efforts(const Points& points) {
   std::vector<double> xyz(points.begin(), points.end());
   ptz::EncodeOptions opt;
+  opt.geometry = ptz::GeometryChoice::tree;
   TwoEfforts r;
   REQUIRE(ptz::encode(xyz.data(), xyz.size() / 3, opt, r.one, &r.s1, &r.p1).ok());
   opt.effort = 2;

@@ -115,11 +115,14 @@ inline ptz::CoderChoice only(ptz::Coder c) {
   return c == ptz::Coder::axial ? ptz::CoderChoice::axial : ptz::CoderChoice::radial;
 }
 
+// The spanning tree's file of `p` (or, with another `geometry`, that coder's).
 inline std::vector<uint8_t> encode_or_fail(const Points& p, ptz::CoderChoice coder, int bits = 12,
-                                           ptz::EncodeStats* stats = nullptr) {
+                                           ptz::EncodeStats* stats = nullptr,
+                                           ptz::GeometryChoice geometry = ptz::GeometryChoice::tree) {
   ptz::EncodeOptions o;
   o.coder = coder;
   o.bits = bits;
+  o.geometry = geometry;
   std::vector<uint8_t> out;
   ptz::Status s = ptz::encode(p.data(), p.size() / 3, o, out, stats);
   if (!s.ok()) throw std::runtime_error("encode failed: " + s.message);
