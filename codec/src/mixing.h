@@ -72,12 +72,15 @@ struct Mixer3 {
     d = d < -2047 ? -2047 : d > 2047 ? 2047 : d;
     return kSquash.v[d + 2047];
   }
+  // The sums wrap modulo 2^32 (as two's complement): no real stream comes near,
+  // but a hostile one could push a weight that far, and must not overflow.
   PTZ_ALWAYS_INLINE void learn(int s0, int s1, int s2, int p1, int bit) {
     const int err = (bit << 12) - p1;
-    w[0] += (s0 * err) >> 10;
-    w[1] += (s1 * err) >> 10;
-    w[2] += (s2 * err) >> 10;
+    w[0] = wrapped(w[0], (s0 * err) >> 10);
+    w[1] = wrapped(w[1], (s1 * err) >> 10);
+    w[2] = wrapped(w[2], (s2 * err) >> 10);
   }
+  static PTZ_ALWAYS_INLINE int32_t wrapped(int32_t w, int32_t delta) { return int32_t(uint32_t(w) + uint32_t(delta)); }
 };
 
 }  // namespace ptz::mixing
