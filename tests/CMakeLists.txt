@@ -17,6 +17,7 @@ set(PTZ_TEST_SOURCES
   ${CMAKE_CURRENT_SOURCE_DIR}/test_corrections.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/test_edge_graph.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/test_hostile.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/test_occupancy.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/test_io.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/test_predictors_normals.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/test_range_coder.cpp
