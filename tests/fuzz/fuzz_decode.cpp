@@ -4,7 +4,8 @@
 // checks what ptz.h promises for untrusted input:
 //   * a failed decode leaves the cloud empty;
 //   * a successful one holds exactly 3 * header.points coordinates, each on the
-//     grid (<= 2^bits - 1), and agrees with read_header;
+//     grid (<= 2^bits - 1), and agrees with read_header; tree chunks and occupancy
+//     chunks (FORMAT.md section 6) alike;
 //   * a file of several chunks decodes on threads (DecodeLimits::threads) to the
 //     same points, or fails with the same message.
 // A broken invariant is a crash (__builtin_trap), so libFuzzer saves the input.
@@ -111,9 +112,11 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const uint32_t maxq = (uint32_t(1) << h.bits) - 1;
   for (uint32_t v : cloud.q)
     if (v > maxq) fail();
-  uint64_t predicted = 0;
+  uint64_t predicted = 0, tree_vertices = 0;
   for (uint64_t n : stats.predictors) predicted += n;
-  if (predicted != h.unique_points - h.parts) fail();  // one symbol per non-root vertex
+  for (const ptz::ChunkInfo& c : h.chunk_table)
+    if (c.coder == ptz::GeometryCoder::tree) tree_vertices += c.unique_points;
+  if (predicted != tree_vertices - h.parts) fail();  // one symbol per non-root vertex of a tree chunk
   // Exercise the dequantisers too (sanitizers check them; any float is allowed).
   if (!cloud.q.empty()) {
     std::vector<float> f(cloud.q.size());

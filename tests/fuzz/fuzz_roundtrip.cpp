@@ -3,7 +3,8 @@
 // quantised points (build and run: scripts/fuzz.sh).
 //
 // The first three bytes choose the options and how the rest becomes points:
-//   byte 0: bits per coordinate, 4 to 21;
+//   byte 0: bits per coordinate, 4 to 21 (byte 0 mod 18), and the geometry coder
+//           (byte 0 / 18 mod 3: automatic, tree, occupancy);
 //   byte 1: coder (axial, radial, automatic), effort (1, 2), encoder threads (1, 2),
 //           and small chunks (so that clouds of a few hundred points are cut into
 //           slabs too, which the default of a million points never does here);
@@ -116,6 +117,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (size < 3) return 0;
   ptz::EncodeOptions o;
   o.bits = ptz::kMinBits + data[0] % (ptz::kMaxBits - ptz::kMinBits + 1);
+  const int geometry = (data[0] / (ptz::kMaxBits - ptz::kMinBits + 1)) % 3;
+  o.geometry = geometry == 1   ? ptz::GeometryChoice::tree
+               : geometry == 2 ? ptz::GeometryChoice::occupancy
+                               : ptz::GeometryChoice::automatic;
   const uint8_t b = data[1];
   o.coder = b % 3 == 0 ? ptz::CoderChoice::axial : b % 3 == 1 ? ptz::CoderChoice::radial : ptz::CoderChoice::automatic;
   o.effort = (b >> 2) & 1 ? 2 : 1;
@@ -143,7 +148,17 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const ptz::Header& h = one.header;
   if (h.points != count || st.points != count || h.unique_points != st.unique_points) fail();
   if (h.chunks != st.chunks || h.file_bytes != file.size() || st.total_bytes != file.size()) fail();
-  if (o.coder != ptz::CoderChoice::automatic && (h.coder == ptz::Coder::axial) != (o.coder == ptz::CoderChoice::axial))
+  bool has_tree = false;
+  for (size_t i = 0; i < h.chunk_table.size(); ++i) {
+    const ptz::GeometryCoder c = h.chunk_table[i].coder;
+    if (i >= st.chunk_coders.size() || st.chunk_coders[i] != c) fail();
+    if ((o.geometry == ptz::GeometryChoice::tree && c != ptz::GeometryCoder::tree) ||
+        (o.geometry == ptz::GeometryChoice::occupancy && c != ptz::GeometryCoder::occupancy))
+      fail();
+    has_tree = has_tree || c == ptz::GeometryCoder::tree;
+  }
+  if (has_tree && o.coder != ptz::CoderChoice::automatic &&
+      (h.coder == ptz::Coder::axial) != (o.coder == ptz::CoderChoice::axial))
     fail();
   if (decoded_grid(one) != expected_grid(p, h)) fail();
   return 0;

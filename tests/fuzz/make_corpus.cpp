@@ -189,10 +189,12 @@ struct Writer {
     return true;
   }
   // Encodes and writes; returns the size, 0 on failure.
-  size_t encode(const std::string& name, const Points& p, ptz::Coder coder, int bits, bool keep = true) {
+  size_t encode(const std::string& name, const Points& p, ptz::Coder coder, int bits, bool keep = true,
+                ptz::GeometryChoice geometry = ptz::GeometryChoice::tree) {
     ptz::EncodeOptions o;
     o.bits = bits;
     o.coder = coder == ptz::Coder::axial ? ptz::CoderChoice::axial : ptz::CoderChoice::radial;
+    o.geometry = geometry;
     std::vector<uint8_t> f;
     ptz::Status s = ptz::encode(p.data(), p.size() / 3, o, f);
     if (!s.ok()) {
@@ -524,11 +526,12 @@ int roundtrip_seeds(const fs::path& dir) {
   fs::create_directories(dir);
   size_t files = 0;
   bool ok = true;
-  // fuzz_roundtrip.cpp: byte 0 bits (4 + b % 18), byte 1 coder | effort << 2 |
-  // threads << 3 | small chunks << 4 | chunk size << 5, byte 2 mode | (scale + 32) << 2.
-  auto put = [&](const std::string& name, uint8_t bits, uint8_t opts, uint8_t mode, int scale,
-                 const std::string& body) {
-    std::string f{char(bits - 4), char(opts), char(mode | uint8_t(scale + 32) << 2)};
+  // fuzz_roundtrip.cpp: byte 0 bits (4 + b % 18) and geometry (b / 18: automatic,
+  // tree, occupancy), byte 1 coder | effort << 2 | threads << 3 | small chunks << 4 |
+  // chunk size << 5, byte 2 mode | (scale + 32) << 2.
+  auto put = [&](const std::string& name, uint8_t bits, uint8_t opts, uint8_t mode, int scale, const std::string& body,
+                 int geometry = 0) {
+    std::string f{char(bits - 4 + 18 * geometry), char(opts), char(mode | uint8_t(scale + 32) << 2)};
     f += body;
     if (write_file(dir / name, f.data(), f.size()))
       ++files;
@@ -584,6 +587,11 @@ int roundtrip_seeds(const fs::path& dir) {
   put("nan64", 12, 0, 3, 0, nan64);
   put("huge64", 12, 0, 3, 0, huge64);
   put("tiny64", 21, 0, 3, 0, tiny64);
+  put("plane8-tree", 12, 0, 0, 0, plane8, 1);
+  put("plane8-occupancy-chunks", 12, 1 << 4 | 1 << 5, 0, 0, plane8, 2);
+  put("sheet16-occupancy-b21", 21, 2, 1, 4, sheet16, 2);
+  put("walk-occupancy-b4", 4, 0, 2, 0, walk, 2);
+  put("sheet64-occupancy-effort2", 12, 2 | 1 << 2, 3, 0, sheet64, 2);
   std::printf("make_corpus: %zu round-trip seeds in %s\n", files, dir.c_str());
   return ok ? 0 : 1;
 }
@@ -644,6 +652,30 @@ int main(int argc, char** argv) {
         std::string file = name + "-" + coder_tag(coder) + "-b" + std::to_string(bits) + ".ptz";
         ok &= w.encode(file, pts, coder, bits) > 0;
       }
+
+  // Occupancy chunks (FORMAT.md section 6), alone and spliced after a tree chunk.
+  for (const auto& [name, pts] : shapes)
+    for (int bits : {4, 12, 21}) {
+      const std::string file = name + "-occupancy-b" + std::to_string(bits) + ".ptz";
+      ok &= w.encode(file, pts, ptz::Coder::axial, bits, true, ptz::GeometryChoice::occupancy) > 0;
+    }
+  for (const char* name : {"sheet", "dups", "sparse"}) {
+    const std::string tree = std::string(name) + "-axial-b12.ptz", occupancy = std::string(name) + "-occupancy-b12.ptz";
+    ptz::Header a, b;
+    const std::vector<uint8_t>&ft = w.encoded[tree], &fo = w.encoded[occupancy];
+    if (!ptz::read_header(ft.data(), ft.size(), a).ok() || !ptz::read_header(fo.data(), fo.size(), b).ok()) continue;
+    std::vector<uint8_t> mixed;
+    // The occupancy file's header takes the tree chunk's coder and contexts (it has none of its own).
+    std::vector<uint8_t> occupancy_like = fo;
+    occupancy_like[17] = uint8_t(a.coder);
+    occupancy_like[19] = uint8_t(a.contexts);
+    ptz::seal_checksums(occupancy_like.data(), occupancy_like.size());
+    if (!splice({ft, occupancy_like}, mixed) || !w.check(mixed, a.points + b.points)) {
+      ok = false;
+      continue;
+    }
+    ok &= w.write(std::string("mixed-") + name + "-b12.ptz", mixed);
+  }
 
   // Multi-chunk files: splice encoder output that shares bits, coder and contexts.
   size_t spliced = 0;
