@@ -36,7 +36,7 @@ before(() => {
   tmp = fs.mkdtempSync(path.join(os.tmpdir(), 'ptz-spec-'));
   chunked = path.join(tmp, 'wavy-chunked.ptz');
   execFileSync(ptzBin(), ['encode', path.join(ROOT, 'models', 'src', 'synth-wavy-sheet.ply'), '-o', chunked,
-    '--chunk-points', '20000', '-q'], { stdio: ['ignore', 'pipe', 'pipe'] });
+    '--chunk-points', '20000', '--geometry', 'tree', '-q'], { stdio: ['ignore', 'pipe', 'pipe'] });
 });
 
 after(() => {
@@ -175,10 +175,22 @@ function withAttributes(src, attributes, { streamBytes = 5, minor = Math.max(src
 
 // ---- files as they are ---------------------------------------------------------------
 
-test('demo models (models/out/*.ptz, version 1.1): spec decoder = native decoder, bit for bit, in order; speed', () => {
+// The demo models the encoder codes with occupancy chunks (section 6), which the spec
+// decoder does not implement yet: it must refuse them as unsupported, and say why.
+test('demo models (models/out/*.ptz, version 1.1): spec decoder = native decoder, bit for bit, in order; speed; ' +
+  'files with occupancy chunks refused as unsupported until the spec decoder implements section 6', () => {
   let points = 0, ms = 0;
+  const refused = [];
   for (const file of models) {
     const bytes = read(file);
+    if ([nativeInfo(file)].flat()[0].chunk_coders.includes('occupancy')) {
+      const e = specError(bytes);
+      assert.ok(e instanceof PtzError, `${path.basename(file)}: the spec decoder ${e ? `threw ${e.stack}` : 'accepted it'}`);
+      assert.equal(e.code, 'unsupported', `${path.basename(file)}: ${e.message}`);
+      assert.match(e.message, /occupancy chunk/);
+      refused.push(path.basename(file));
+      continue;
+    }
     const t = performance.now();
     const { header } = decode(bytes);
     ms += performance.now() - t;
@@ -187,7 +199,9 @@ test('demo models (models/out/*.ptz, version 1.1): spec decoder = native decoder
     assert.ok(header.version_minor >= 1, `${path.basename(file)}: version 1.${header.version_minor}`);
     assertSameAsNative(file);
   }
-  console.log(`# spec decoder: ${models.length} demo models, ${points} points, ${(points / (ms / 1000) / 1e6).toFixed(2)} M points/s (first decode each, shells built on first use)`);
+  assert.ok(refused.length < models.length, 'every demo model has occupancy chunks: nothing compared');
+  console.log(`# spec decoder: ${models.length - refused.length} demo models, ${points} points, ${(points / (ms / 1000) / 1e6).toFixed(2)} M points/s (first decode each, shells built on first use)`);
+  console.log(`# spec decoder: ${refused.length} demo models with occupancy chunks refused as unsupported: ${refused.join(', ')}`);
 });
 
 test('fuzz seed corpus (tests/fuzz/corpus/*.ptz): spec decoder = native decoder', () => {

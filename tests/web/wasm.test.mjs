@@ -113,6 +113,50 @@ test('a file of several chunks (ptz encode --chunk-points) decodes in WASM exact
   }
 });
 
+// A dense sheet (where the tree wins) beside a sparse, rough terrain (where the
+// occupancy coder does), as XYZ text, so that `--chunk-points` cuts it into chunks of
+// both coders.
+function mixedCloudXyz() {
+  let s = '', seed = 7;
+  const rnd = () => ((seed = (seed * 1103515245 + 12345) % 2147483648) / 2147483648);
+  for (let i = 0; i < 200; i++) for (let j = 0; j < 200; j++) s += `${i * 0.01} ${j * 0.01} ${0.1 * Math.sin(6 * i * 0.01)}\n`;
+  for (let k = 0; k < 20000; k++) {
+    const x = 2 * rnd(), y = 2 * rnd();
+    s += `${2 + x} ${y} ${0.1 * Math.sin(5 * x) + 0.06 * Math.cos(4 * y) + 0.004 * rnd()}\n`;
+  }
+  return s;
+}
+
+test('occupancy chunks (FORMAT.md section 6) decode in WASM exactly as natively, alone and mixed with tree chunks', () => {
+  assert.ok(hasNative(), `native CLI ${ptzBin()} missing: cmake -S . -B build && cmake --build build -j2`);
+  const dir = fs.mkdtempSync(path.join(os.tmpdir(), 'ptz-occupancy-'));
+  try {
+    const xyz = path.join(dir, 'mixed.xyz');
+    fs.writeFileSync(xyz, mixedCloudXyz());
+    const cases = [
+      ['sheet, occupancy', path.join(ROOT, 'models', 'src', 'synth-wavy-sheet.ply'), ['--geometry', 'occupancy'], ['occupancy']],
+      ['two parts, occupancy, 16 bits', path.join(ROOT, 'models', 'src', 'synth-two-parts.ply'), ['--geometry', 'occupancy', '-b', '16'], ['occupancy']],
+      ['mixed, chunked', xyz, ['--chunk-points', '10000'], ['occupancy', 'tree']],
+    ];
+    for (const [what, src, args, coders] of cases) {
+      const file = path.join(dir, 'out.ptz');
+      execFileSync(ptzBin(), ['encode', '-q', '-f', src, '-o', file, ...args]);
+      const info = [nativeInfo(file)].flat()[0];
+      assert.deepEqual([...new Set(info.chunk_coders)].sort(), coders, `${what}: the chunks' coders`);
+      const r = m.decodeQuantized(read(file));
+      assert.equal(r.error, undefined, `${what}: ${r.error}`);
+      const wasm = r.grid.slice();
+      m.release();
+      const native = nativeRawGrid(file);
+      assert.equal(wasm.length, 3 * findPoints(info), `${what}: point count`);
+      assert.ok(Buffer.from(wasm.buffer).equals(Buffer.from(native.buffer, native.byteOffset, native.byteLength)),
+        `${what}: WASM grid differs from the native one`);
+    }
+  } finally {
+    fs.rmSync(dir, { recursive: true, force: true });
+  }
+});
+
 test('decode(): float positions relative to the origin, consistent with the grid and the header', () => {
   for (const file of files) {
     const name = path.basename(file);
@@ -131,7 +175,7 @@ test('decode(): float positions relative to the origin, consistent with the grid
     assert.equal(r.origin.length, 3);
     assert.ok(r.step > 0 && r.bits >= 4 && r.bits <= 21, name);
     assert.ok(r.uniquePoints <= r.count && r.uniquePoints > 0, name);
-    assert.ok(r.parts >= 1, name);
+    assert.equal(r.parts, [nativeInfo(file)].flat()[0].parts, name);  // 0 when every chunk is an occupancy chunk
     assert.equal(r.fileBytes, bytes.length, name);
     const tol = r.step * 1e-3 + 1e-7 * Math.max(...r.bounds.max.map(Math.abs));
     for (let i = 0; i < pos.length; i++) {
