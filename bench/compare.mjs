@@ -1,13 +1,14 @@
 #!/usr/bin/env node
 // ptz against Draco, G-PCC (quoted), gzip and brotli at 12 bits per coordinate, for every model
-// in ../shared/models and models/src (one input per name, ../shared/models first, as in
+// in ../shared/models, ../shared/lidar and models/src (one input per name, ../shared first, as in
 // models/build.sh).  One command; prints markdown tables and writes JSON.
 //
 //   node bench/compare.mjs [--runs N (5)] [--json-out FILE (test-artifacts/compare.json)] [--only a,b]
 //                          [--md-out FILE (docs/benchmarks/compare.md; - for none; none by default with --only)]
 //
 // Per model (everything runs one process at a time, nothing in parallel):
-//   ptz       `build/ptz encode SRC -b 12 --coder axial|radial|auto` (under /usr/bin/time -v).
+//   ptz       `build/ptz encode SRC -b 12 --coder axial|radial --geometry tree`, and `--coder auto` (the
+//             geometry coder chosen too), under /usr/bin/time -v.
 //             N = the "points" it reports (the valid input points: NaN/inf dropped, duplicates
 //             kept); every bpp below is 8*bytes/N with this same N.
 //   Draco     input = the auto .ptz decoded to PLY and made float32 (tools/ply-float.mjs), i.e.
@@ -101,11 +102,11 @@ if (!haveTime) notes.push(`${TIME} missing (Debian package "time"): peak memory 
 }
 
 // ---- inputs --------------------------------------------------------------------------------
-const EXT = /\.(ply|pcd|xyz|pts|obj|off)$/i;
+const EXT = /\.(ply|pcd|xyz|pts|obj|off|las)$/i;
 const inputs = [];
 {
   const seen = new Set();
-  for (const dir of [path.join(SHARED, 'models'), path.join(ROOT, 'models', 'src')]) {
+  for (const dir of [path.join(SHARED, 'models'), path.join(SHARED, 'lidar'), path.join(ROOT, 'models', 'src')]) {
     if (!fs.existsSync(dir)) { notes.push(`${dir} missing`); continue; }
     for (const f of fs.readdirSync(dir).sort()) {
       if (!EXT.test(f)) continue;
@@ -130,6 +131,20 @@ function readTsv(file) {
 }
 const paper = readTsv(path.join(SHARED, 'paper-table.tsv'));
 const gpcc = readTsv(path.join(SHARED, 'anchors', 'gpcc.tsv'));
+// The anchors' names for inputs that the reference data names otherwise.
+const ANCHOR_NAMES = { 'autzen-trim': 'autzen' };
+// The newer scans' G-PCC figures are the geometry rows of the colour anchors (TMC13, lossless geometry).
+{
+  const file = path.join(SHARED, 'anchors', 'colour.tsv');
+  if (fs.existsSync(file)) {
+    const lines = fs.readFileSync(file, 'utf8').split('\n').filter((l) => l.trim() && !l.startsWith('#'));
+    const head = lines.shift().split('\t');
+    for (const l of lines) {
+      const r = Object.fromEntries(head.map((h, i) => [h, l.split('\t')[i]]));
+      if (!gpcc.has(r.model) && /G-PCC/.test(r.codec) && r.setting === 'geom') gpcc.set(r.model, { N: +r.N, best_bpp: +r.geometry_bpp });
+    }
+  }
+}
 
 // ---- process helpers -----------------------------------------------------------------------
 function run(cmd, argv, { allowFail = false } = {}) {
@@ -176,8 +191,10 @@ async function measured(cmd, argv, tmp) {
   });
 }
 
+// The axial and radial columns are the spanning tree's (--geometry tree); auto chooses the geometry coder too.
 function ptzEncode(src, out, coder, tmp) {
-  return measured(PTZ, ['encode', src, '-o', out, '-b', String(BITS), '--coder', coder, '-j', '1', '-f', '--json'], tmp)
+  const geometry = coder === 'auto' ? [] : ['--geometry', 'tree'];
+  return measured(PTZ, ['encode', src, '-o', out, '-b', String(BITS), '--coder', coder, ...geometry, '-j', '1', '-f', '--json'], tmp)
     .then((r) => {
       const j = JSON.parse(r.stdout)[0];
       if (!j.ok) throw new Error(`ptz encode ${src}: ${j.error}`);
@@ -288,7 +305,10 @@ for (const { name, src, set } of inputs) {
     if (row.ptz.auto.warning) row.warning = row.ptz.auto.warning;
     const info = JSON.parse(run(PTZ, ['info', '--json', t('auto.ptz')]).stdout.toString())[0];
     row.ptz.streams = { coder: info.coder, tree_bpp: info.tree_bpp, geometry_bpp: info.geometry_bpp, duplicate_bpp: info.duplicate_bpp,
-      unique_points: info.unique_points, parts: info.parts };
+      occupancy_bpp: info.occupancy_bpp, unique_points: info.unique_points, parts: info.parts };
+    const count = (c) => info.chunk_coders.filter((x) => x === c).length;
+    row.ptz.geometry = count('occupancy') === 0 ? 'tree' : count('tree') === 0 ? 'occupancy'
+      : `tree ${count('tree')}, occupancy ${count('occupancy')}`;
 
     // Raw grid -> uint16 -> gzip / brotli; decoded PLY -> float32 PLY for Draco.
     run(PTZ, ['decode', t('auto.ptz'), '--raw-grid', t('grid32.bin'), '-f', '-o', t('dec.ply'), '-q']);
@@ -329,7 +349,7 @@ for (const { name, src, set } of inputs) {
     // Quoted figures.
     const p = paper.get(name);
     if (p) row.paper = { bpp: Math.min(p.axial ?? Infinity, p.radial ?? Infinity), axial: p.axial, radial: p.radial, N: p.points };
-    const q = gpcc.get(name);
+    const q = gpcc.get(name) ?? gpcc.get(ANCHOR_NAMES[name]);
     if (q) row.gpcc = { bpp: q.best_bpp, N: q.N, octree_bpp: q.octree_bpp, octree_variant: q.octree_variant,
       predictive_bpp: q.predictive_bpp, predictive_variant: q.predictive_variant };
 
@@ -387,7 +407,7 @@ for (const r of rows) {
   const enc = (e) => ({ pointsPerS: Math.round(r.N / e.wallS), maxRssBytes: e.maxRss, bytesPerPoint: e.maxRss ? +(e.maxRss / r.N).toFixed(1) : null });
   r.encode = { ptzAuto: enc(r.ptzF32), dracoKd: enc(r.draco.kd), dracoSeq: enc(r.draco.seq), ptzAutoFromSource: enc(r.ptz.auto) };
   const s = r.ptz.streams;
-  const streams = { tree: s.tree_bpp, geometry: s.geometry_bpp, duplicate: s.duplicate_bpp };
+  const streams = { tree: s.tree_bpp, geometry: s.geometry_bpp, occupancy: s.occupancy_bpp, duplicate: s.duplicate_bpp };
   r.ptz.dominantStream = Object.entries(streams).sort((a, b) => b[1] - a[1])[0][0];
   const rivals = [['Draco seq', r.bpp.dracoSeq], ['Draco kd', r.bpp.dracoKd], ['G-PCC (quoted)', r.bpp.gpccQuoted]].filter(([, v]) => v !== null);
   const best = rivals.sort((a, b) => a[1] - b[1])[0];
@@ -429,19 +449,20 @@ lines.push('');
 // Draco measured in this run (> 1: ptz faster).
 lines.push(`## Summary (bits per point; speed as ptz / Draco kd in this run, > 1 = ptz faster)`);
 lines.push('');
-lines.push('| model | points | ptz | paper | Draco | G-PCC | decode native | decode WASM | encode |');
-lines.push('|---|---:|---:|---:|---:|---:|---:|---:|---:|');
+lines.push('| model | points | ptz | geometry coder | paper | Draco | G-PCC | decode native | decode WASM | encode |');
+lines.push('|---|---:|---:|---|---:|---:|---:|---:|---:|---:|');
 for (const r of rows) {
   const b = r.bpp, draco = Math.min(b.dracoSeq, b.dracoKd), best = Math.min(b.ptzAuto, draco, b.gpccQuoted ?? Infinity);
   const gpccCell = r.gpcc ? (r.gpcc.N !== r.N ? `${f(r.gpcc.bpp)}†` : bold(b.gpccQuoted, best)) : '–';
-  lines.push(`| ${r.name}${r.set === 'demo' ? ' (demo)' : ''} | ${r.N} | ${bold(b.ptzAuto, best)} | ${mark(r, r.paper, 'paper')} | ` +
+  lines.push(`| ${r.name}${r.set === 'demo' ? ' (demo)' : ''} | ${r.N} | ${bold(b.ptzAuto, best)} | ${r.ptz.geometry} | ${mark(r, r.paper, 'paper')} | ` +
     `${bold(draco, best)} | ${gpccCell} | ${f(r.decodeRatio.nativeVsDracoKd)} | ${f(r.decodeRatio.wasmVsDracoKd)} | ` +
     `${f(ratio(r.encode.ptzAuto.pointsPerS, r.encode.dracoKd.pointsPerS))} |`);
 }
-lines.push(`| **all** | ${totPoints} | | | | | ${f(ratio(T.ptzNative.mpps, T.dracoKd.mpps))} | ${f(ratio(T.ptzWasm.mpps, T.draco3dKd.mpps))} | ` +
+lines.push(`| **all** | ${totPoints} | | | | | | ${f(ratio(T.ptzNative.mpps, T.dracoKd.mpps))} | ${f(ratio(T.ptzWasm.mpps, T.draco3dKd.mpps))} | ` +
   `${f(ratio(T.encode_ptzAuto.pointsPerS, T.encode_dracoKd.pointsPerS))} |`);
 lines.push('');
-lines.push('ptz = `ptz encode -b 12` (auto coder); paper = min(axial, radial) of its Tables 1-2, quoted; Draco = the smaller of ' +
+lines.push('ptz = `ptz encode -b 12` (auto coder); geometry coder = the one each chunk kept (the spanning tree, or the ' +
+  'occupancy octree of FORMAT.md section 6); paper = min(axial, radial) of its Tables 1-2, quoted; Draco = the smaller of ' +
   '`draco_encoder -qp 12 -cl 0` and `-cl 7` on the same quantised points; G-PCC = TMC13 v23 best, quoted; bold = smallest; ' +
   '† = quoted for another point count. Speeds: decode native = `ptz decode` against `draco_decoder` (kd, -cl 7); decode WASM = ' +
   `ptz's module against draco3d in Node; encode = whole processes, ptz auto against draco_encoder -cl 7; each the median of ${runs} ` +
@@ -449,7 +470,7 @@ lines.push('ptz = `ptz encode -b 12` (auto coder); paper = min(axial, radial) of
 lines.push('');
 lines.push(`## Bits per point (8 x bytes / N, the same N for every column; bold = smallest of ptz auto / Draco / G-PCC)`);
 lines.push('');
-lines.push('| model | N | ptz axial | ptz radial | ptz auto | paper best (quoted) | Draco seq -cl 0 | Draco kd -cl 7 | G-PCC best (quoted) | gzip -9 | brotli -q 11 |');
+lines.push('| model | N | ptz tree axial | ptz tree radial | ptz auto | paper best (quoted) | Draco seq -cl 0 | Draco kd -cl 7 | G-PCC best (quoted) | gzip -9 | brotli -q 11 |');
 lines.push('|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|');
 for (const r of rows) {
   const b = r.bpp, best = Math.min(b.ptzAuto, b.dracoSeq, b.dracoKd, b.gpccQuoted ?? Infinity);
@@ -459,7 +480,8 @@ for (const r of rows) {
 }
 lines.push('');
 lines.push(`Quoted = not run here: paper = min(axial, radial) of ${SHARED_SHOWN}/paper-table.tsv; G-PCC = best_bpp of ` +
-  `${SHARED_SHOWN}/anchors/gpcc.tsv (TMC13 v23, lossless geometry). † = quoted for a different N (so a different point set): ` +
+  `${SHARED_SHOWN}/anchors/gpcc.tsv (TMC13 v23, lossless geometry; for the models it lacks, the G-PCC geom rows of ` +
+  `anchors/colour.tsv). ptz tree axial / radial = the spanning tree with each correction coder (--geometry tree). † = quoted for a different N (so a different point set): ` +
   rows.filter((r) => (r.paper && r.paper.N !== r.N) || (r.gpcc && r.gpcc.N !== r.N))
     .map((r) => `${r.name} here ${r.N}${r.paper && r.paper.N !== r.N ? `, paper ${r.paper.N}` : ''}${r.gpcc && r.gpcc.N !== r.N ? `, G-PCC ${r.gpcc.N}` : ''}`)
     .join('; ') + (rows.some((r) => (r.paper && r.paper.N !== r.N) || (r.gpcc && r.gpcc.N !== r.N)) ? '.' : 'none.'));
@@ -513,10 +535,10 @@ const losers = rows.filter((r) => !r.ptzSmallest);
 if (!losers.length) lines.push('none: ptz auto is the smallest of ptz / Draco / G-PCC on every model.');
 for (const r of losers) {
   const s = r.ptz.streams;
-  const total = s.tree_bpp + s.geometry_bpp + s.duplicate_bpp;
+  const total = s.tree_bpp + s.geometry_bpp + s.occupancy_bpp + s.duplicate_bpp;
   const share = (v) => `${(100 * v / total).toFixed(0)}%`;
   lines.push(`- ${r.name}: ptz auto ${f(r.bpp.ptzAuto)} vs ${r.bestRival.name} ${f(r.bestRival.bpp)} bpp, gap +${f(r.bestRival.gap)} bpp ` +
-    `(+${(100 * r.bestRival.gap / r.bestRival.bpp).toFixed(0)}%); ptz streams (${s.coder}): tree ${f(s.tree_bpp)}, geometry ${f(s.geometry_bpp)}, ` +
+    `(+${(100 * r.bestRival.gap / r.bestRival.bpp).toFixed(0)}%); ptz streams (${r.ptz.geometry}, ${s.coder}): tree ${f(s.tree_bpp)}, geometry ${f(s.geometry_bpp)}, occupancy ${f(s.occupancy_bpp)}, ` +
     `duplicate ${f(s.duplicate_bpp)} bpp -> ${r.ptz.dominantStream} dominates (${share(s[`${r.ptz.dominantStream}_bpp`])}); ` +
     `${s.unique_points} unique of ${r.N} points, ${s.parts} tree${s.parts === 1 ? '' : 's'}.`);
 }

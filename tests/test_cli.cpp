@@ -257,7 +257,8 @@ TEST_CASE("cli: bench reports the predictors and correction of the file it keeps
   TempDir t;
   const std::string in = t.file("w.xyz", rough_sheet_xyz());
   const std::string best = ptz_stdout("encode --json -q --geometry tree " + quote(in) + " -o " + quote(t.at("w.ptz")));
-  const std::string radial = ptz_stdout("encode --json -q --geometry tree --coder radial " + quote(in) + " -o " + quote(t.at("r.ptz")));
+  const std::string radial =
+      ptz_stdout("encode --json -q --geometry tree --coder radial " + quote(in) + " -o " + quote(t.at("r.ptz")));
   REQUIRE(json_raw(best, "coder") == "\"axial\"");
   REQUIRE(json_raw(radial, "predictors_percent") !=
           json_raw(best, "predictors_percent"));  // else the test shows nothing
@@ -451,7 +452,8 @@ TEST_CASE("cli: predictor shares add up to 100% with duplicates and several tree
 
 TEST_CASE("cli: one point, one dropped point and one tree are said in the singular", "[cli]") {
   TempDir t;
-  Run e = ptz("encode --geometry tree " + quote(t.file("one.xyz", "1 2 3\nnan 0 0\n")) + " -o " + quote(t.at("one.ptz")));
+  Run e =
+      ptz("encode --geometry tree " + quote(t.file("one.xyz", "1 2 3\nnan 0 0\n")) + " -o " + quote(t.at("one.ptz")));
   CHECK(e.exit == 0);
   CHECK(e.err.find("dropped 1 point with NaN") != std::string::npos);
   CHECK(e.err.find(": 1 point -> ") != std::string::npos);
