@@ -17,7 +17,8 @@
 // or a stream that describes impossible points: its code is corrupt, unsupported
 // or limit_exceeded, whatever the bytes.
 //
-// Point order is not preserved: decoded points come out in spanning-tree order.
+// Point order is not preserved: decoded points come out in spanning-tree order (in
+// Morton order from an occupancy chunk).
 // The multiset of quantised points is preserved exactly, duplicates included.
 #pragma once
 #include <array>
@@ -275,7 +276,9 @@ struct DecodeLimits {
   // very many duplicates, as the output then grows while decoding), and 3 bytes a
   // vertex for the child symbols.  Checked as the walk deepens: its stack, 64 bytes
   // a level of the tree, and twice that while it grows; a scan's tree needs far
-  // fewer levels than vertices, a single path one for each.  Not counted: about 150 KB
+  // fewer levels than vertices, a single path one for each.  An occupancy chunk's
+  // octree: two levels of at most 31 bytes a node, grown as they fill, then 4 bytes a
+  // vertex for its duplicate counts.  Not counted: about 150 KB
   // of coder state per chunk being decoded, and the radial coder's tables of grid
   // vectors, built once per process as files need them (at most about 3.6 MB) and
   // kept for later decodes.
